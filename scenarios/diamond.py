@@ -54,6 +54,8 @@ class DiamondScene:
     gauges_um: tuple = field(default=(25.0, 50.0, 100.0, 150.0))  # fixed gauges on the spot axis (y, um)
     lagrangian_gauges_um: tuple = field(default=(25.0, 50.0, 100.0, 150.0))  # particles starting at these y
     cfl: float = 0.3
+    h_factor: float = 1.2  # smoothing length h = h_factor D (kernel support 2h)
+    continuity: str = "average"  # the velocity in theta_dot and L (tishock.kernels.sph)
     n_piston_rows: int = 10
     material: dict | None = None  # a user material (tishock.materials.from_dict) instead of diamond
 
@@ -102,7 +104,7 @@ class DiamondScene:
             if len(kept) != len(getattr(self, name)) and getattr(self, name) != DiamondScene.__dataclass_fields__[name].default:
                 raise ValueError(f"{name}={getattr(self, name)} has positions outside the sample [0, {extent:g}] um")
             object.__setattr__(self, name, kept)
-        SolverOptions(cfl=self.cfl)  # validates the CFL number
+        self.solver_options()  # validates the CFL number, h_factor and continuity
         if self.material is not None:
             self.build_material()  # validates the user's material before any particle is built
         if self.n_piston_rows < 3:
@@ -142,6 +144,9 @@ class DiamondScene:
                                                                                        poisson=self.poisson)
         return base.with_strength(st)
 
+    def solver_options(self) -> SolverOptions:
+        return SolverOptions(cfl=self.cfl, h_factor=self.h_factor, continuity=self.continuity)
+
     def profile_table(self) -> ablator.ProfileTable:
         from tishock.ablator_model import SHIPPED_TABLE
 
@@ -169,7 +174,7 @@ def setup(scene: DiamondScene | None = None, **options) -> Simulation:
     mat = scene.build_material()
     D, rows = scene.D_um, scene.n_piston_rows
     rho0, e0 = mat.rho0, mat.eos.e_ref
-    opts = SolverOptions(cfl=scene.cfl)
+    opts = scene.solver_options()
     if scene.dim == 1:  # the drive first: a bad profile query fails before any particle exists
         drive = _drive(scene, table, [scene.intensity_W_cm2])
         n = int(round(scene.length_um / D))

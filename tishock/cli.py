@@ -34,6 +34,9 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True)
     sub.add_parser("bench", help="speed and memory of the 2D physics step (tishock bench --help)", add_help=False)
     sub.add_parser("report", help="a run folder against the paper's Table 1 and the experiment", add_help=False)
+    sub.add_parser("sweep", help="a grid of diamond runs on Dask distributed (tishock sweep --help)", add_help=False)
+    sub.add_parser("fit", help="fit Y and the Poisson ratio to measured fronts (tishock fit --help)", add_help=False)
+    sub.add_parser("tradeoffs", help="the speed/accuracy trade study (tishock tradeoffs --help)", add_help=False)
     run = sub.add_parser("run", help="run a scene")
     scenes = run.add_subparsers(dest="scene", required=True)
 
@@ -198,14 +201,11 @@ def _fmt_wave(w) -> str:
 
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
-    if argv[:1] == ["bench"]:
-        from tishock import bench
+    tools = {"bench": "bench", "report": "report", "sweep": "sweep", "fit": "fit", "tradeoffs": "tradeoffs"}
+    if argv[:1] and argv[0] in tools:  # commands with their own parsers
+        import importlib
 
-        return bench.main(argv[1:])
-    if argv[:1] == ["report"]:
-        from tishock import report
-
-        return report.main(argv[1:])
+        return importlib.import_module(f"tishock.{tools[argv[0]]}").main(argv[1:])
     args = build_parser().parse_args(argv)
     logging.basicConfig(level=logging.INFO, format="%(message)s")
     from tishock import runtime
