@@ -80,6 +80,10 @@ BAD_STATE = 4
 NORM_MIN = 0.95
 NORM_MAX = 1.05
 
+#: particles slower than this fraction of the fastest one, ahead of every faster one, count as at
+#: rest (their rates are not computed: ``rates(skip=1)``)
+REST_FRACTION = 1e-12
+
 #: entries of each material's EoS parameter vector
 N_EOS_PARAMS = 24
 
@@ -100,6 +104,7 @@ class SolverConfig:
     h_factor: float = 1.2  # h = h_factor * D, D = (m/rho)^(1/dim)
     cfl: float = 0.3
     periodic_x: float | None = None  # period (um) along x, 2D only
+    mirror_x: tuple[float, float] | None = None  # symmetry planes x = a, b (um) bounding the domain, 2D only
     continuity: str = "average"  # velocity in theta_dot and L: "average" or "contact" (see module doc)
     drive_mode: str = "velocity"  # the piston table holds velocities (km/s) or pressures (GPa)
 
@@ -121,6 +126,9 @@ class ContactSPH:
         self.n = state.n
         self.n_mat = len(config.eos_kinds)
         self.periodic = config.periodic_x is not None
+        self.mirror = config.mirror_x is not None
+        if self.mirror and (self.periodic or config.dim != 2):
+            raise ValueError("mirror_x (symmetry planes) is only allowed in 2D and without periodic_x")
         self.axis = config.dim - 1  # the shock (piston) direction: x in 1D, y in 2D
         real = self.real
         self.mat_eos = ti.Vector.field(N_EOS_PARAMS, real, self.n_mat)
@@ -149,6 +157,7 @@ class ContactSPH:
         self.traction_drive = config.drive_mode == "pressure"
         self.dt_min = ti.field(real, ())
         self.active_cut = ti.field(real, ())
+        self.u2_max = ti.field(real, ())
         self.D_max = ti.field(real, ())
         self.status = ti.field(ti.i32, ())
         self.bad_particle = ti.field(ti.i32, ())
@@ -191,9 +200,16 @@ class ContactSPH:
                 v = ti.Vector.zero(self.real, self.dim)
                 v[self.axis] = self.drive_col_v[col]
                 self.s.U[i] = v
-        self.active_cut[None] = ti.cast(-1e30, self.real)
+        # the region the waves have reached: up to the farthest particle moving faster than
+        # REST_FRACTION of the fastest one (ahead of it the discrete front's tail, which decays
+        # by about a decade per 3 D, is below that), plus 1.5 kernel supports
+        self.u2_max[None] = 0.0
         for i in range(self.n):
-            if self.s.U[i].norm_sqr() > 0.0:
+            ti.atomic_max(self.u2_max[None], self.s.U[i].norm_sqr())
+        self.active_cut[None] = ti.cast(-1e30, self.real)
+        u2_rest = self.u2_max[None] * REST_FRACTION * REST_FRACTION
+        for i in range(self.n):
+            if self.s.U[i].norm_sqr() > u2_rest:
                 ti.atomic_max(self.active_cut[None], self.s.x[i][self.axis])
         self.active_cut[None] += self.support * self.D_max[None] * 1.5
 
@@ -274,9 +290,10 @@ class ContactSPH:
         """dU, de, theta_dot (and dS) of every particle from the current state (a gather).
 
         skip = 1: particles beyond ``active_cut`` along the axis (more than 1.5 kernel supports
-        ahead of the farthest moving particle, see :meth:`apply_drive`) are at rest among
-        particles at rest: their rates are exactly zero and are not computed. Their kernel
-        normalisation keeps the value of the last full evaluation (the lattice has not moved).
+        ahead of the farthest particle moving faster than REST_FRACTION of the fastest one, see
+        :meth:`apply_drive`) are at rest among particles at rest: their rates are zero to that
+        fraction and are not computed. Their kernel normalisation keeps the value of the last full
+        evaluation (the lattice has not moved).
         """
         for i in range(self.n):
             xi = self.s.x[i]
@@ -306,51 +323,39 @@ class ContactSPH:
                 b1, e1, b2, e2 = self.grid.row_span(c, k_row)
                 for q in range(e1 - b1 + e2 - b2):
                     j = self.grid.sorted[ti.select(q < e1 - b1, b1 + q, b2 + q - (e1 - b1))]
-                    d = self.grid.separation(xi, self.s.x[j])
-                    r = d.norm()
-                    h = 0.5 * self.cfg.h_factor * (Di + self.spacing(j))
-                    if j != i and r < smoothing.SUPPORT * h and r > 0.0:
-                        e = d / r
-                        w = self.s.mass[j] / self.s.rho[j] * smoothing.cubic_spline_dwdr_abs(r, h, self.dim)
-                        acc_B += (w * r) * e.outer_product(e)
-
-                        Uj = self.s.U[j]
-                        sig_j = self.stress(j)
-                        Zj = self.s.rho[j] * self.longitudinal_speed(j)
-                        wall_j = ti.cast(self.s.drive[j] >= 0, self.real)
-                        s_wall = ti.cast(0.0, self.real)
-                        if ti.static(self.traction_drive):
-                            s_wall = -self.drive_col_P[ti.max(self.s.drive[i], self.s.drive[j], 0)]
-                        un, sn = riemann.contact_state_wall(Ui.dot(e), Uj.dot(e), e.dot(sig_i @ e),
-                                                            e.dot(sig_j @ e), Zi, Zj, wall_i, wall_j,
-                                                            self.traction_drive, s_wall)
-                        # a contact cannot pull harder than the weaker side's pressure floor allows
-                        # (cavitation; no floor for materials without one)
-                        sn = ti.min(sn, -ti.max(self.mat_pmin[self.s.mat[i]], self.mat_pmin[self.s.mat[j]]))
-                        U_star = un * e
-                        T_star = sn * e
-                        if ti.static(self.dim == 2):
-                            tv = ti.Vector([-e[1], e[0]])
-                            ut_i = Ui.dot(tv)
-                            ut_j = Uj.dot(tv)
-                            ut = 0.5 * (ut_i + ut_j)
-                            st = ti.cast(0.0, self.real)
-                            if ti.static(self.cfg.strength):
-                                Ztj = ti.sqrt(self.s.rho[j] * self.s.G[j])
-                                if Zti + Ztj > 0.0:
-                                    ut, st = riemann.contact_state_wall(ut_i, ut_j, tv.dot(sig_i @ e),
-                                                                        tv.dot(sig_j @ e), Zti, Ztj,
-                                                                        wall_i, wall_j, self.traction_drive)
-                            U_star += ut * tv
-                            T_star += st * tv
-                        dUr = U_star - Ui
-                        if ti.static(self.cfg.continuity == "contact"):
-                            acc_L += w * dUr.outer_product(e)
-                        else:
-                            acc_L += w * (0.5 * (Uj - Ui)).outer_product(e)
-                        wc = w * 2.0 / (ni + self.clamped_norm(j))
-                        acc_U += wc * T_star
-                        acc_e += wc * T_star.dot(dUr)
+                    if j != i:
+                        dB, dL, dU, de = self.pair_terms(i, j, self.grid.separation(xi, self.s.x[j]), self.s.U[j],
+                                                         self.stress(j), Ui, rho_i, Di, Zi, Zti, sig_i, wall_i, ni)
+                        acc_B += dB
+                        acc_L += dL
+                        acc_U += dU
+                        acc_e += de
+            if ti.static(self.mirror):
+                # the images of the neighbours in the mirror planes x = a and x = b (symmetry planes)
+                reach = self.support * self.D_max[None]
+                for side in ti.static(range(2)):
+                    a = ti.static(self.cfg.mirror_x[side])
+                    if ti.abs(xi[0] - a) < reach:
+                        xm = xi
+                        xm[0] = 2.0 * a - xi[0]
+                        cm = self.grid.home_cell(xm)
+                        for k_row in range(self.grid.n_rows):
+                            b1, e1, b2, e2 = self.grid.row_span(cm, k_row)
+                            for q in range(e1 - b1):
+                                j = self.grid.sorted[b1 + q]
+                                xj = self.s.x[j]
+                                xj[0] = 2.0 * a - xj[0]
+                                Uj = self.s.U[j]
+                                Uj[0] = -Uj[0]
+                                sig_j = self.stress(j)
+                                sig_j[0, 1] = -sig_j[0, 1]
+                                sig_j[1, 0] = -sig_j[1, 0]
+                                dB, dL, dU, de = self.pair_terms(i, j, xj - xi, Uj, sig_j, Ui, rho_i, Di, Zi, Zti,
+                                                                 sig_i, wall_i, ni)
+                                acc_B += dB
+                                acc_L += dL
+                                acc_U += dU
+                                acc_e += de
             self.s.dU[i] = 2.0 / rho_i * acc_U
             self.s.de[i] = 2.0 / rho_i * acc_e
             L = 2.0 * self.corrected_gradient(acc_L, acc_B)
@@ -358,6 +363,55 @@ class ContactSPH:
             self.s.kn_next[i] = acc_B.trace() / self.dim
             if ti.static(self.cfg.strength):
                 self.s.dS[i] = self.deviator_rate(i, L)
+
+    @ti.func
+    def pair_terms(self, i, j, d, Uj, sig_j, Ui, rho_i, Di, Zi, Zti, sig_i, wall_i, ni):
+        """The contributions of neighbour j (separation d = x_j - x_i, velocity Uj, stress sig_j:
+        its own, or its mirror image's) to particle i's sums B, L, dU and de."""
+        dB = ti.Matrix.zero(self.real, self.dim, self.dim)
+        dL = ti.Matrix.zero(self.real, self.dim, self.dim)
+        dU = ti.Vector.zero(self.real, self.dim)
+        de = ti.cast(0.0, self.real)
+        r = d.norm()
+        h = 0.5 * self.cfg.h_factor * (Di + self.spacing(j))
+        if r < smoothing.SUPPORT * h and r > 0.0:
+            e = d / r
+            w = self.s.mass[j] / self.s.rho[j] * smoothing.cubic_spline_dwdr_abs(r, h, self.dim)
+            dB = (w * r) * e.outer_product(e)
+            Zj = self.s.rho[j] * self.longitudinal_speed(j)
+            wall_j = ti.cast(self.s.drive[j] >= 0, self.real)
+            s_wall = ti.cast(0.0, self.real)
+            if ti.static(self.traction_drive):
+                s_wall = -self.drive_col_P[ti.max(self.s.drive[i], self.s.drive[j], 0)]
+            un, sn = riemann.contact_state_wall(Ui.dot(e), Uj.dot(e), e.dot(sig_i @ e), e.dot(sig_j @ e), Zi, Zj,
+                                                wall_i, wall_j, self.traction_drive, s_wall)
+            # a contact cannot pull harder than the weaker side's pressure floor allows
+            # (cavitation; no floor for materials without one)
+            sn = ti.min(sn, -ti.max(self.mat_pmin[self.s.mat[i]], self.mat_pmin[self.s.mat[j]]))
+            U_star = un * e
+            T_star = sn * e
+            if ti.static(self.dim == 2):
+                tv = ti.Vector([-e[1], e[0]])
+                ut_i = Ui.dot(tv)
+                ut_j = Uj.dot(tv)
+                ut = 0.5 * (ut_i + ut_j)
+                st = ti.cast(0.0, self.real)
+                if ti.static(self.cfg.strength):
+                    Ztj = ti.sqrt(self.s.rho[j] * self.s.G[j])
+                    if Zti + Ztj > 0.0:
+                        ut, st = riemann.contact_state_wall(ut_i, ut_j, tv.dot(sig_i @ e), tv.dot(sig_j @ e), Zti, Ztj,
+                                                            wall_i, wall_j, self.traction_drive)
+                U_star += ut * tv
+                T_star += st * tv
+            dUr = U_star - Ui
+            if ti.static(self.cfg.continuity == "contact"):
+                dL = w * dUr.outer_product(e)
+            else:
+                dL = w * (0.5 * (Uj - Ui)).outer_product(e)
+            wc = w * 2.0 / (ni + self.clamped_norm(j))
+            dU = wc * T_star
+            de = wc * T_star.dot(dUr)
+        return dB, dL, dU, de
 
     @ti.func
     def corrected_gradient(self, A, B):

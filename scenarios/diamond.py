@@ -57,6 +57,8 @@ class DiamondScene:
     h_factor: float = 1.2  # smoothing length h = h_factor D (kernel support 2h)
     continuity: str = "average"  # the velocity in theta_dot and L (tishock.kernels.sph)
     n_piston_rows: int = 10
+    half_slab: bool = True  # 2D: simulate x in [0, W/2] between two symmetry planes (the spot is symmetric)
+    trim: bool = True  # leave out the part of the sample no wave can reach by t_end_ns
     material: dict | None = None  # a user material (tishock.materials.from_dict) instead of diamond
 
     def __hash__(self):  # the material table is a dict; scenes are compared by value
@@ -159,6 +161,24 @@ class DiamondScene:
                              f"({lo:g} .. {hi:g} W/cm^2); pass extrapolate=True to extrapolate")
 
 
+#: the reach of the waves (see :func:`reach_um`) is taken this much faster than the fastest wave
+REACH_SAFETY = 1.1
+
+
+def reach_um(scene: DiamondScene, mat: Material, drive: PistonDrive) -> float:
+    """How far into the sample any wave can get by t_end_ns: REACH_SAFETY times the faster of the
+    elastic precursor (the HEL state's wave speed) and the hydrodynamic shock driven by the peak
+    piston velocity (every wave in between is slower than one of them), times t_end_ns, plus
+    four kernel supports. Beyond it the sample stays at rest and is left out (``trim``)."""
+    from tishock import exact
+
+    u_peak = float(np.max(drive.values))
+    V = exact.piston_shock(mat.eos, max(u_peak, 1e-3)).Us_kms
+    if mat.has_strength:
+        V = max(V, exact.hel_state(mat).V_kms)
+    return REACH_SAFETY * V * scene.t_end_ns + 4 * 2.4 * scene.D_um
+
+
 def _drive(scene: DiamondScene, table, I_columns) -> PistonDrive:
     t = np.arange(0.0, scene.t_end_ns + 2 * DRIVE_SAMPLE_NS, DRIVE_SAMPLE_NS)
     v = ablator.interface_velocity_kms(table, t[None, :], np.asarray(I_columns)[:, None],
@@ -177,18 +197,26 @@ def setup(scene: DiamondScene | None = None, **options) -> Simulation:
     opts = scene.solver_options()
     if scene.dim == 1:  # the drive first: a bad profile query fails before any particle exists
         drive = _drive(scene, table, [scene.intensity_W_cm2])
-        n = int(round(scene.length_um / D))
-        sample = ParticleSet.lattice(1, [0.0], [n], D, rho0, e0)
+        length = min(scene.length_um, reach_um(scene, mat, drive)) if scene.trim else scene.length_um
+        sample = ParticleSet.lattice(1, [0.0], [max(int(round(length / D)), 1)], D, rho0, e0)
         piston = ParticleSet.lattice(1, [-rows * D], [rows], D, rho0, e0, drive=0)
         sim = Simulation(ParticleSet.concat(piston, sample), [mat], drive, opts, name="diamond_1d")
+        sim.spot_x_um = None
     else:
-        nx, ny = int(round(scene.width_um / D)), int(round(scene.depth_um / D))
-        width = nx * D
+        if scene.half_slab:  # x in [0, W/2]: the spot centre is the symmetry plane x = W/2
+            nx = int(round(0.5 * scene.width_um / D))
+            centre = nx * D
+        else:
+            nx = int(round(scene.width_um / D))
+            centre = 0.5 * nx * D
         x_cols = (np.arange(nx) + 0.5) * D
-        drive = _drive(scene, table, ablator.spot_intensity(x_cols, scene.intensity_W_cm2, scene.R0_um, 0.5 * width))
+        drive = _drive(scene, table, ablator.spot_intensity(x_cols, scene.intensity_W_cm2, scene.R0_um, centre))
+        depth = min(scene.depth_um, reach_um(scene, mat, drive)) if scene.trim else scene.depth_um
+        ny = max(int(round(depth / D)), 1)
         sample = ParticleSet.lattice(2, [0.0, 0.0], [nx, ny], D, rho0, e0)
         piston = ParticleSet.lattice(2, [0.0, -rows * D], [nx, rows], D, rho0, e0, drive="column")
-        sim = Simulation(ParticleSet.concat(piston, sample), [mat], drive, opts, periodic_x_um=width,
-                         name="diamond_2d")
+        boundary = dict(mirror_x_um=(0.0, nx * D)) if scene.half_slab else dict(periodic_x_um=nx * D)
+        sim = Simulation(ParticleSet.concat(piston, sample), [mat], drive, opts, name="diamond_2d", **boundary)
+        sim.spot_x_um = centre
     sim.scene = scene
     return sim

@@ -5,20 +5,82 @@ import numpy as np
 from tishock.scenarios import diamond, sod
 
 
-def test_skipping_particles_at_rest_is_exact(f64):
-    """Particles the first wave has not reached have exactly zero rates; not computing them leaves
-    every field bit for bit equal (2D slab, strength on)."""
+def _assert_same_run(a: dict, b: dict, u_scale_kms: float) -> None:
+    """Two runs' fields agree to far below any physical resolution (the skip's REST_FRACTION)."""
+    assert np.abs(a["x"] - b["x"]).max() < 1e-9
+    assert np.abs(a["U"] - b["U"]).max() < 1e-9 * u_scale_kms
+    assert np.abs(a["rho"] / b["rho"] - 1).max() < 1e-10
+    assert np.abs(a["e"] - b["e"]).max() < 1e-9
+    if "S" in a:
+        assert np.abs(a["S"] - b["S"]).max() < 1e-7  # GPa
+
+
+def test_skipping_particles_at_rest_changes_nothing(f64):
+    """Particles ahead of the waves (slower than 1e-12 of the fastest) are not computed: every
+    field stays equal to round-off (2D slab, strength on), and most particles were skipped."""
     runs = []
     for skip in (True, False):
-        sim = diamond.setup(dim=2, D_um=3.0, depth_um=120.0, t_end_ns=4.5)
+        sim = diamond.setup(dim=2, D_um=2.0, depth_um=160.0, t_end_ns=4.0, trim=False)
         sim.skip_at_rest = skip
-        sim.run(4.5)
+        sim.run(4.0)
         runs.append(sim.fields())
-    for k in ("x", "U", "rho", "e", "S", "P", "theta_dot"):
-        assert np.array_equal(runs[0][k], runs[1][k]), k
+        if skip:
+            cut = float(sim.solver.active_cut[None])
+    u_max = np.abs(runs[1]["U"]).max()
+    _assert_same_run(runs[0], runs[1], u_max)
+    y = runs[0]["x"][:, 1]
+    assert np.mean(y > cut) > 0.2  # the precursor is at ~42 um of 160: the last quarter was skipped
 
 
 def test_skipping_is_off_where_rest_is_not_unstressed(f64):
     """Sod's tube starts at rest under pressure: nothing may be skipped there."""
     assert sod.setup(100).skip_at_rest is False
     assert diamond.setup(dim=1, D_um=1.0).skip_at_rest is True
+
+
+def _common(full: dict, keep: np.ndarray) -> dict:
+    return {k: v[keep] for k, v in full.items()}
+
+
+def test_half_slab_equals_the_full_periodic_slab(f64):
+    """The spot is symmetric: the half slab x in [0, W/2] between two symmetry planes gives the
+    full periodic slab's particles in that half (same lattice) to round-off."""
+    kw = dict(dim=2, D_um=3.0, depth_um=120.0, t_end_ns=5.0, trim=False)
+    half = diamond.setup(half_slab=True, **kw)
+    full = diamond.setup(half_slab=False, **kw)
+    assert half.n_drive == full.n_drive // 2 and half.n == full.n // 2
+    assert half.spot_x_um == full.spot_x_um
+    for sim in (half, full):
+        sim.run(5.0)
+    fh, ff = half.fields(), full.fields()
+    left = np.concatenate([np.flatnonzero(ff["drive"] >= 0), np.flatnonzero(ff["drive"] < 0)])
+    left = left[ff["x"][left, 0] < half.spot_x_um]
+    order = np.lexsort((np.round(ff["x"][left, 0], 6), np.round(ff["x"][left, 1], 6)))
+    order_h = np.lexsort((np.round(fh["x"][:, 0], 6), np.round(fh["x"][:, 1], 6)))
+    a, b = _common(ff, left[order]), _common(fh, order_h)
+    moved = np.abs(a["U"][:, 1]).max()
+    assert moved > 1.0  # the waves are in
+    assert np.abs(a["x"] - b["x"]).max() < 1e-9
+    assert np.abs(a["U"] - b["U"]).max() < 1e-9 * moved
+    assert np.abs(a["rho"] / b["rho"] - 1).max() < 1e-10
+    assert np.abs(a["S"] - b["S"]).max() < 1e-7  # GPa
+    # the symmetry plane at the spot centre: no flow across it
+    at_plane = fh["x"][:, 0] > half.spot_x_um - 3.0
+    assert np.abs(fh["U"][at_plane, 0]).max() < 0.05 * moved
+
+
+def test_trimmed_sample_equals_the_whole_column(f64):
+    """trim leaves out the sample no wave reaches by t_end: the particles kept evolve as in the
+    whole column (to round-off), and the deepest kept ones are still at rest at the end."""
+    runs = {}
+    for trim in (True, False):
+        sim = diamond.setup(dim=1, D_um=0.5, t_end_ns=5.0, trim=trim)
+        sim.run(5.0)
+        runs[trim] = (sim.n, sim.fields())
+    n_trim, ft = runs[True]
+    n_full, ff = runs[False]
+    assert n_trim < 0.7 * n_full
+    u_max = np.abs(ff["U"]).max()
+    _assert_same_run(ft, {k: v[:n_trim] for k, v in ff.items()}, u_max)
+    deepest = ft["x"][:, 0] > ft["x"][:, 0].max() - 4 * 2.4 * 0.5
+    assert np.abs(ft["U"][deepest]).max() < 1e-20 * u_max

@@ -14,6 +14,7 @@ from __future__ import annotations
 import argparse
 import csv
 import functools
+import json
 import math
 import os
 import subprocess
@@ -369,6 +370,16 @@ def _frame_map_data(points, data, field: str, frame):
     return points[keep, 0], points[keep, 1], values[keep].astype(np.float64)
 
 
+#: fields that change sign under the mirror x -> 2a - x
+MIRROR_ODD_FIELDS = ("S_xy_GPa",)
+
+
+def mirrored(x, y, v, plane_x_um: float, field: str):
+    """The half slab and its mirror image in the symmetry plane x = plane_x_um: the whole spot."""
+    sign = -1.0 if field in MIRROR_ODD_FIELDS else 1.0
+    return np.concatenate([x, 2.0 * plane_x_um - x]), np.concatenate([y, y]), np.concatenate([v, sign * v])
+
+
 def render_run(run_dir, field: str = "theta_dot_per_ns", clim=None, crop=None, pixel_um=None,
                cmap: str = "RdBu_r") -> list[Path]:
     """Render every frame listed in ``run_dir/frames.pvd`` to ``run_dir/renders/<field>_NNNN.png``.
@@ -380,6 +391,8 @@ def render_run(run_dir, field: str = "theta_dot_per_ns", clim=None, crop=None, p
     """
     run_dir = Path(run_dir)
     frames = io.read_pvd(run_dir)
+    manifest = run_dir / "manifest.json"
+    plane = json.loads(manifest.read_text()).get("mirror_plane_x_um") if manifest.exists() else None
     if not frames:
         raise ValueError(f"run_dir={str(run_dir)!r}: no frames listed (is there a frames.pvd?)")
     if crop is not None:
@@ -391,6 +404,8 @@ def render_run(run_dir, field: str = "theta_dot_per_ns", clim=None, crop=None, p
     for t_ns, frame in frames:
         points, data = io.read_frame(frame)
         x, y, v = _frame_map_data(points, data, field, frame)
+        if plane is not None:
+            x, y, v = mirrored(x, y, v, plane, field)
         extent = crop or check_extent((x.min(), x.max(), y.min(), y.max()), f"bounds of {frame}")
         if pixel_um is None:
             pixel_um = default_pixel_um(x, y, extent)

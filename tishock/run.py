@@ -32,11 +32,12 @@ def hel_velocity_kms(material) -> float:
 
 def axis_profile(sim, fields: dict | None = None) -> dg.Profile:
     """The profile along the shock axis: the whole column in 1D, the strip around the spot
-    centre (x = width/2 +- AXIS_STRIP_UM/2, at least one particle column) in 2D."""
+    centre (x = spot_x_um +- AXIS_STRIP_UM/2, at least one particle column; on the half slab the
+    half of it inside the domain) in 2D."""
     f = sim.fields() if fields is None else fields
     if sim.dim == 1:
         return dg.axis_profile(f)
-    xc = 0.5 * sim.periodic_x
+    xc = sim.spot_x_um
     half = max(0.5 * AXIS_STRIP_UM, 0.6 * sim.scene.D_um)
     return dg.axis_profile(f, (xc - half, xc + half))
 
@@ -56,7 +57,7 @@ class Gauges:
         axis = sim.dim - 1
         centre = np.zeros(sim.dim)
         if sim.dim == 2:
-            centre[0] = 0.5 * sim.periodic_x
+            centre[0] = sim.spot_x_um
         self.fixed = [float(y) for y in fixed_um]
         self.lagrangian = [float(y) for y in lagrangian_um]
         self.particles = []
@@ -281,7 +282,8 @@ class SceneRun:
         io.write_json_atomic(self.out / "summary.json", summary)
         rt = current()
         io.write_manifest(self.out, arch=rt.arch, precision=rt.precision, threads=rt.threads, particles=sim.n,
-                          steps=sim.steps, wall_s=sim.wall_s, t_end_ns=sim.t_ns, scene=sim.name)
+                          steps=sim.steps, wall_s=sim.wall_s, t_end_ns=sim.t_ns, scene=sim.name,
+                          mirror_plane_x_um=sim.spot_x_um if sim.mirror_x is not None else None)
         self.save_checkpoint()
         if render:
             _pictures(self.out, sim, t_arr, y_el, y_pl, self.states)

@@ -30,7 +30,7 @@ class SolverOptions:
     h_factor: float = 1.2
     cfl: float = 0.3
     continuity: str = "average"  # "average" or "contact": the velocity in theta_dot and L
-    skip_at_rest: bool = True  # no rates for particles the first wave has not reached (exact)
+    skip_at_rest: bool = True  # no rates for particles the first wave has not reached (to 1e-12)
 
     #: the largest CFL number accepted (the stability limit is to be measured: issue 9)
     CFL_MAX = 0.6
@@ -86,7 +86,7 @@ class Simulation:
 
     def __init__(self, particles: ParticleSet, materials: list[Material], drive: PistonDrive | None = None,
                  options: SolverOptions = SolverOptions(), periodic_x_um: float | None = None,
-                 name: str = "simulation"):
+                 mirror_x_um: tuple[float, float] | None = None, name: str = "simulation"):
         from tishock.kernels.sph import ContactSPH, SolverConfig
         from tishock.kernels.state import ParticleState
 
@@ -97,6 +97,14 @@ class Simulation:
         self.dim = particles.dim
         if periodic_x_um is not None and self.dim != 2:
             raise ValueError("periodic_x_um is only allowed in 2D")
+        if mirror_x_um is not None:
+            a, b = (float(v) for v in mirror_x_um)
+            if self.dim != 2 or periodic_x_um is not None or not a < b:
+                raise ValueError(f"mirror_x_um={mirror_x_um!r} is not allowed; it takes two planes a < b, in 2D, "
+                                 "without periodic_x_um")
+            if np.any(particles.x[:, 0] < a) or np.any(particles.x[:, 0] > b):
+                raise ValueError(f"mirror_x_um={mirror_x_um!r}: every particle must lie between the planes")
+            mirror_x_um = (a, b)
         if np.any(particles.mat < 0) or np.any(particles.mat >= len(self.materials)):
             raise ValueError(f"particle material indices must lie in [0, {len(self.materials) - 1}]")
         p, order = particles.ordered_drive_first()
@@ -115,7 +123,7 @@ class Simulation:
         self.strength = any(m.has_strength for m in self.materials)
         self.config = SolverConfig(dim=self.dim, eos_kinds=tuple(m.eos.kind for m in self.materials),
                                    strength=self.strength, h_factor=options.h_factor, cfl=options.cfl,
-                                   periodic_x=periodic_x_um, continuity=options.continuity,
+                                   periodic_x=periodic_x_um, mirror_x=mirror_x_um, continuity=options.continuity,
                                    drive_mode=drive.mode)
         eos_params = _pad_rows([m.eos.params() for m in self.materials])
         str_params = np.array([m.strength.params() if m.has_strength else (0.0, 0.0, 0.0, 0.0)
@@ -128,6 +136,7 @@ class Simulation:
         arrays["kn"] = np.ones(self.n)
         self.state.upload(arrays)
         self.periodic_x = periodic_x_um
+        self.mirror_x = mirror_x_um
         D0 = float(np.max((p.mass / p.rho) ** (1.0 / self.dim)))
         cell0 = self._cell_size(D0)
         lo, hi = self._padded_bounds(p.x.min(axis=0), p.x.max(axis=0), cell0)
