@@ -84,6 +84,11 @@ NORM_MAX = 1.05
 #: rest (their rates are not computed: ``rates(skip=1)``)
 REST_FRACTION = 1e-12
 
+#: specific internal energy (MJ/kg) below which a state is unphysical (the loop guard): every
+#: tishock material has e >= 0 on its isentropes from the reference state; this leaves room for
+#: round-off at free surfaces
+E_FLOOR = -1e-3
+
 #: entries of each material's EoS parameter vector
 N_EOS_PARAMS = 24
 
@@ -251,7 +256,12 @@ class ContactSPH:
             rho = self.s.rho[i]
             P, c2 = self.eos_state(m, rho, self.s.e[i])
             c2 = ti.max(c2, self.mat_c2_floor[m])
-            if not (c2 > 0.0 and rho > 0.0 and P == P and ti.abs(P) < 1e30):
+            e = self.s.e[i]
+            finite = (self.s.x[i].norm_sqr() < 1e60 and self.s.U[i].norm_sqr() < 1e60 and ti.abs(P) < 1e30
+                      and e < 1e30)
+            if ti.static(self.cfg.strength):
+                finite = finite and self.s.S[i].norm_sqr() < 1e60
+            if not (finite and c2 > 0.0 and rho > 0.0 and e >= E_FLOOR):  # NaN fails every comparison
                 ti.atomic_or(self.status[None], BAD_STATE)
                 ti.atomic_max(self.bad_particle[None], i)
             self.s.P[i] = ti.max(P, self.mat_pmin[m])

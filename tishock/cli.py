@@ -10,23 +10,58 @@ from __future__ import annotations
 import argparse
 import json
 import logging
+import math
 import sys
 
 import numpy as np
 
 
-def _positive_float(text: str) -> float:
-    value = float(text)
-    if not value > 0:
-        raise argparse.ArgumentTypeError(f"{text} is not allowed; give a number > 0")
-    return value
+def _number(convert, ok, allowed: str):
+    """An argparse type: the text as convert() reads it, refused unless finite and ok(value)."""
+    def parse(text: str):
+        try:
+            value = convert(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a number; give {allowed}") from None
+        if not (math.isfinite(value) and ok(value)):
+            raise argparse.ArgumentTypeError(f"{text} is not allowed; give {allowed}")
+        return value
+    return parse
+
+
+_positive_float = _number(float, lambda v: v > 0, "a number > 0")
+_nonnegative_float = _number(float, lambda v: v >= 0, "a number >= 0")
+_positive_int = _number(int, lambda v: v >= 1, "a whole number >= 1")
+
+
+def _material_name(text: str) -> str:
+    from tishock import materials
+
+    if text not in materials.names():
+        raise argparse.ArgumentTypeError(f"{text!r} is not known; choose one of {', '.join(materials.names())}")
+    return text
+
+
+#: the DiamondScene fields the diamond-1d/-2d options set, and those options
+SCENE_FLAGS = {"intensity_W_cm2": "--intensity", "D_um": "--D-um", "t_end_ns": "--t-end-ns", "Y_GPa": "--Y-GPa",
+               "eos": "--eos", "profiles": "--profiles", "extrapolate": "--extrapolate",
+               "interpolation": "--interpolation", "width_um": "--width-um", "depth_um": "--depth-um"}
+
+
+def _in_flags(err: ValueError, fields) -> ValueError:
+    """A scene error in the command line's words: each "field=" of the given fields reads
+    "--flag=" (and "extrapolate=True" reads "--extrapolate")."""
+    text = str(err)
+    for field in fields:
+        text = text.replace(f"{field}=", f"{SCENE_FLAGS[field]}=")
+    return ValueError(text.replace("--extrapolate=True", "--extrapolate"))
 
 
 def _add_runtime(p: argparse.ArgumentParser) -> None:
     p.add_argument("--arch", choices=["auto", "cpu", "gpu"], default="auto",
                    help="auto: CUDA if present, else the CPU (default); gpu: fail if no GPU")
     p.add_argument("--precision", choices=["f64", "f32"], default="f64")
-    p.add_argument("--threads", type=int, default=None, help="CPU threads (default: all cores)")
+    p.add_argument("--threads", type=_positive_int, default=None, help="CPU threads (default: all cores)")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -41,8 +76,9 @@ def build_parser() -> argparse.ArgumentParser:
     scenes = run.add_subparsers(dest="scene", required=True)
 
     pis = scenes.add_parser("piston", help="constant-velocity piston into a material at rest")
-    pis.add_argument("--material", default="diamond", help="built-in material name (default diamond)")
-    pis.add_argument("--u-p-kms", type=float, default=4.0, help="piston velocity, km/s")
+    pis.add_argument("--material", type=_material_name, default="diamond",
+                     help="built-in material name (default diamond)")
+    pis.add_argument("--u-p-kms", type=_positive_float, default=4.0, help="piston velocity, km/s")
     pis.add_argument("--D-um", type=_positive_float, default=0.05, help="particle size, um")
     pis.add_argument("--t-end-ns", type=_positive_float, default=3.0, help="end time, ns")
     pis.add_argument("--dim", type=int, choices=[1, 2], default=1)
@@ -57,10 +93,10 @@ def build_parser() -> argparse.ArgumentParser:
         dia.add_argument("--D-um", type=_positive_float, default=None,
                          help=f"particle size, um (default {0.05 if dim == 1 else 0.25})")
         dia.add_argument("--t-end-ns", type=_positive_float, default=12.0)
-        dia.add_argument("--Y-GPa", type=float, default=70.0, help="yield strength (0: no strength)")
+        dia.add_argument("--Y-GPa", type=_nonnegative_float, default=70.0, help="yield strength (0: no strength)")
         dia.add_argument("--eos", choices=["linear_usup", "generalized_mg"], default="linear_usup")
         dia.add_argument("--profiles", default=None, help="ablator profile table (.csv/.npz); default tishock's")
-        dia.add_argument("--extrapolate", action="store_true", help="allow intensities above the table")
+        dia.add_argument("--extrapolate", action="store_true", help="allow intensities outside the table")
         dia.add_argument("--interpolation", choices=["arrival", "plain"], default="arrival",
                          help="v_P(t, I) between the table's intensities (default arrival-aligned)")
         if dim == 2:
@@ -89,7 +125,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_runtime(res)
 
     sod = scenes.add_parser("sod", help="Sod's shock tube")
-    sod.add_argument("--n-cells", type=int, default=400)
+    sod.add_argument("--n-cells", type=_positive_int, default=400)
     sod.add_argument("--json", metavar="FILE", help="also write the result as JSON")
     _add_runtime(sod)
     return parser
@@ -147,7 +183,8 @@ def run_sod(args) -> dict:
 
 
 def diamond_scene(args):
-    """The DiamondScene a diamond-1d, diamond-2d or scene command asks for."""
+    """The DiamondScene a diamond-1d, diamond-2d or scene command asks for, its intensity checked
+    against the profile table; errors name the options the command line set."""
     import dataclasses
 
     from tishock.scenarios.diamond import DiamondScene
@@ -155,12 +192,21 @@ def diamond_scene(args):
     if args.scene == "scene":
         scene = DiamondScene.from_toml(args.file)
         overrides = {k: v for k, v in (("D_um", args.D_um), ("t_end_ns", args.t_end_ns)) if v is not None}
-        return dataclasses.replace(scene, **overrides) if overrides else scene
-    dim = 1 if args.scene == "diamond-1d" else 2
-    extra = {"width_um": args.width_um, "depth_um": args.depth_um} if dim == 2 else {}
-    return DiamondScene(dim=dim, intensity_W_cm2=args.intensity, D_um=args.D_um, t_end_ns=args.t_end_ns,
-                        Y_GPa=args.Y_GPa, eos=args.eos, profiles=args.profiles, extrapolate=args.extrapolate,
-                        interpolation=args.interpolation, **extra)
+        set_by_flags = overrides
+    else:
+        dim = 1 if args.scene == "diamond-1d" else 2
+        extra = {"width_um": args.width_um, "depth_um": args.depth_um} if dim == 2 else {}
+        scene = DiamondScene(dim=dim)
+        overrides = dict(intensity_W_cm2=args.intensity, D_um=args.D_um, t_end_ns=args.t_end_ns, Y_GPa=args.Y_GPa,
+                         eos=args.eos, profiles=args.profiles, extrapolate=args.extrapolate,
+                         interpolation=args.interpolation, **extra)
+        set_by_flags = SCENE_FLAGS
+    try:
+        scene = dataclasses.replace(scene, **overrides)
+        scene.check_intensity(scene.profile_table())
+    except ValueError as err:
+        raise _in_flags(err, set_by_flags) from None
+    return scene
 
 
 def run_diamond(args) -> dict:
@@ -170,7 +216,7 @@ def run_diamond(args) -> dict:
     if args.resume:
         args.run_dir = args.resume
         return run_resume(args)
-    scene = diamond_scene(args)
+    scene = diamond_scene(args)  # the options, the profile table and the intensity, before any folder or particle
     out = args.out or f"runs/diamond_{scene.dim}d_{scene.intensity_W_cm2:.3g}"
     prepare_run_dir(out, args.overwrite)  # refuse an existing run before any particle is built
     sim = setup(scene)
@@ -181,7 +227,15 @@ def run_diamond(args) -> dict:
         print(f"  t = {w['t_ns']:4.1f} ns  elastic: {_fmt_wave(w['elastic'])}")
         print(f"              plastic: {_fmt_wave(w['plastic'])}")
     print(f"  plastic front vanishes: {summary['plastic_vanishes_ns']} ns; wrote {out}/summary.json")
+    _print_books(summary)
     return summary
+
+
+def _print_books(summary) -> None:
+    b = summary["books"]
+    if b["energy_error_rel"] is not None:
+        print(f"  energy books: (change of E - piston work)/work = {b['energy_error_rel']:+.2e}, "
+              f"momentum {b['momentum_error_rel']:.1e}")
 
 
 def run_resume(args) -> dict:
@@ -189,6 +243,7 @@ def run_resume(args) -> dict:
 
     summary = resume_scene(args.run_dir, render=not args.no_render)
     print(f"  plastic front vanishes: {summary['plastic_vanishes_ns']} ns; wrote {args.run_dir}/summary.json")
+    _print_books(summary)
     return summary
 
 

@@ -72,6 +72,15 @@ def atomic_path(path):
     _fsync_dir(path.parent)
 
 
+def remove_stale_temporaries(folder) -> list[Path]:
+    """Delete the temporary files :func:`atomic_path` leaves behind when its process was killed
+    mid-write (the files they were to replace are intact); returns what was removed."""
+    stale = sorted(Path(folder).rglob(".*.tmp"))
+    for p in stale:
+        p.unlink(missing_ok=True)
+    return stale
+
+
 def atomic_write_bytes(path, data: bytes) -> Path:
     """Write `data` to `path` atomically (temporary file in the same folder, fsync, rename)."""
     path = Path(path)

@@ -18,6 +18,7 @@ import numpy as np
 from tishock import diagnostics as dg
 from tishock import exact, io
 from tishock.runtime import current
+from tishock.simulation import SimulationError
 
 #: width (um) of the strip around the spot axis whose particles make the 2D axis profile
 AXIS_STRIP_UM = 2.0
@@ -200,6 +201,7 @@ class SceneRun:
         self.gauges = Gauges(sim, self.scene.gauges_um, self.scene.lagrangian_gauges_um)
         self.xt: list[np.ndarray] = []  # 1D: u(y) at every sample, for the x-t diagram
         self.xt_grid = np.linspace(-5.0, self.scene.length_um, 800)
+        self.books0 = sim.energy_books()  # energy and momentum at the start (t = 0)
         self._stop = None
 
     # ---- checkpoints ----
@@ -207,6 +209,8 @@ class SceneRun:
         data = {f"sim_{k}": v for k, v in self.sim.checkpoint().items()}
         data["rows"] = np.array(self.rows, dtype=np.float64).reshape(-1, 3)
         data["gauge_rows"] = np.array(self.gauges.rows, dtype=np.float64).reshape(-1, 7)
+        data["books0_energy"] = np.float64(self.books0["energy"])
+        data["books0_momentum"] = np.asarray(self.books0["momentum"])
         if self.xt:
             data["xt"] = np.array(self.xt)
         for key, (el, pl, prof) in self.states.items():
@@ -226,6 +230,7 @@ class SceneRun:
             self.sim.restore({k[4:]: ck[k] for k in ck.files if k.startswith("sim_")})
             self.rows = [tuple(r) for r in ck["rows"]]
             self.gauges.rows = [tuple(r) for r in ck["gauge_rows"]]
+            self.books0 = {"energy": float(ck["books0_energy"]), "momentum": np.array(ck["books0_momentum"])}
             self.xt = list(ck["xt"]) if "xt" in ck.files else []
             keys = sorted({float(k.split("_")[1]) for k in ck.files if k.startswith("wave_")})
             for key in keys:
@@ -246,7 +251,12 @@ class SceneRun:
         try:
             last_ck = sim.t_ns
             for t in self.times[self.times > sim.t_ns + 1e-9]:
-                sim.run(float(t))
+                try:
+                    sim.run(float(t))
+                except SimulationError as err:
+                    have = (f"the last good checkpoint (t = {last_ck:.3f} ns) is {self.out / CHECKPOINT}"
+                            if (self.out / CHECKPOINT).exists() else "no checkpoint was written yet")
+                    raise SimulationError(f"{err}. The run stopped; frames and {have}.") from None
                 fields = sim.fields()
                 prof = axis_profile(sim, fields)
                 self.gauges.record(sim.t_ns, prof, fields)
@@ -279,6 +289,7 @@ class SceneRun:
         _write_fronts(self.out / "fronts.csv", t_arr, y_el, y_pl)
         self.gauges.write_csv(self.out / "gauges.csv")
         summary = summarize(self.scene, sim, t_arr, y_el, y_pl, self.states)
+        summary["books"] = books_summary(self.books0, sim.energy_books())
         io.write_json_atomic(self.out / "summary.json", summary)
         rt = current()
         io.write_manifest(self.out, arch=rt.arch, precision=rt.precision, threads=rt.threads, particles=sim.n,
@@ -311,6 +322,8 @@ def resume_scene(out, render: bool = True, log=print) -> dict:
     out = Path(out)
     if not (out / CHECKPOINT).exists():
         raise ValueError(f"resume: {out / CHECKPOINT} does not exist; nothing to resume")
+    for p in io.remove_stale_temporaries(out):
+        log(f"removed {p}, left by an interrupted write")
     sim = setup(DiamondScene.from_toml(out / "scene.toml"))
     job = SceneRun(sim, out, log=log)
     job.load_checkpoint()
@@ -360,6 +373,20 @@ def summarize(scene, sim, t, y_el, y_pl, states) -> dict:
         "waves": waves,
         "plastic_vanishes_ns": vanish,
     }
+
+
+def books_summary(start: dict, end: dict) -> dict:
+    """Energy and momentum books over a run (PHYSICS.md: the piston's work goes into kinetic and
+    internal energy): E = sum m e + sum m U^2/2 (sample), W the piston's work, I its impulse;
+    errors relative to W and to |I|. Energies in g/cm^3 um^dim MJ/kg (the particle mass units)."""
+    dE = end["energy"] - start["energy"]
+    W = end["piston_work"]
+    dp = np.asarray(end["momentum"]) - np.asarray(start["momentum"])
+    impulse = np.asarray(end["piston_impulse"])
+    scale_p = float(np.linalg.norm(impulse))
+    return {"piston_work": float(W), "energy_change": float(dE),
+            "energy_error_rel": float((dE - W) / W) if W != 0 else None,
+            "momentum_error_rel": float(np.linalg.norm(dp - impulse) / scale_p) if scale_p > 0 else None}
 
 
 def _pictures(out: Path, sim, t, y_el, y_pl, states) -> None:

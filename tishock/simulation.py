@@ -19,6 +19,10 @@ from tishock.materials import Material
 from tishock.particles import ParticleSet
 
 
+#: the loop guard stops a run whose CFL time step falls below this fraction of its first one
+DT_FLOOR_FRACTION = 1e-4
+
+
 class SimulationError(RuntimeError):
     """A run stopped because its state became unphysical or its grid could not hold it."""
 
@@ -152,6 +156,7 @@ class Simulation:
         self.piston_impulse = np.zeros(self.dim)
         self.dt_ns = float("nan")
         self._evaluate(0.0, skip_at_rest=False)  # the kernel normalisation of the whole initial lattice
+        self.dt_first_ns = float(self.solver.dt_min[None])
         self.solver.copy_norm()
         # Skipping particles at rest is exact only if rest means no stress: the material starts
         # unstressed and still (P = 0, U = 0 exactly); otherwise (Sod's tube) every particle runs.
@@ -198,11 +203,7 @@ class Simulation:
             self.solver.prepare()
             status = int(self.solver.status[None])
             if status & sph.BAD_STATE:
-                i = int(self.solver.bad_particle[None])
-                f = {k: v[i] for k, v in self.state.download(["x", "rho", "e", "P"]).items()}
-                raise SimulationError(
-                    f"step {self.steps}, t = {self.t_ns:.6g} ns: particle {i} has no valid EoS state "
-                    f"(x = {f['x']} um, rho = {f['rho']:.6g}, e = {f['e']:.6g} MJ/kg, P = {f['P']:.6g} GPa)")
+                raise SimulationError(self._bad_state_message(int(self.solver.bad_particle[None])))
             if status & sph.CELL_TOO_SMALL:
                 self._regrid()
                 continue
@@ -210,6 +211,33 @@ class Simulation:
             self.solver.rates(int(skip_at_rest and self.skip_at_rest))
             return
         raise SimulationError(f"step {self.steps}: the neighbour grid could not be made to fit the particles")
+
+    def _bad_state_message(self, i: int) -> str:
+        """What is wrong with particle i (the loop guard's message): which quantity, its value."""
+        from tishock.kernels import sph
+
+        names = ["x", "U", "rho", "e", "P", "cb"] + (["S"] if self.strength else [])
+        f = {k: np.asarray(v[i], dtype=np.float64) for k, v in self.state.download(names).items()}
+        if not np.all(np.isfinite(f["x"])):
+            what = f"position x = {f['x']} um is not finite"
+        elif not np.all(np.isfinite(f["U"])):
+            what = f"velocity U = {f['U']} km/s is not finite"
+        elif not (f["rho"] > 0):
+            what = f"density rho = {float(f['rho']):.6g} g/cm^3 is not positive"
+        elif not (f["e"] >= sph.E_FLOOR and np.isfinite(f["e"])):
+            what = f"internal energy e = {float(f['e']):.6g} MJ/kg is negative or not finite (floor {sph.E_FLOOR})"
+        elif "S" in f and not np.all(np.isfinite(f["S"])):
+            what = f"stress deviator S = {f['S']} GPa is not finite"
+        elif not np.isfinite(f["P"]):
+            what = f"pressure P = {float(f['P']):.6g} GPa is not finite"
+        else:
+            what = f"its sound speed is not real (c_b^2 <= 0 at rho = {float(f['rho']):.6g}, e = {float(f['e']):.6g})"
+        return (f"step {self.steps}, t = {self.t_ns:.6g} ns: particle {i} (x = {f['x']} um, material "
+                f"{self.materials[int(self.state.mat[i])].name}): {what}")
+
+    def _fastest_particle(self) -> int:
+        f = self.state.download(["mass", "rho", "cb"])
+        return int(np.argmin((f["mass"] / f["rho"]) ** (1.0 / self.dim) / np.maximum(f["cb"], 1e-300)))
 
     def _piston_power(self) -> tuple[float, np.ndarray]:
         if self.n_drive == 0:
@@ -226,8 +254,10 @@ class Simulation:
         dt = float(self.solver.dt_min[None])
         if dt_max_ns is not None:
             dt = min(dt, dt_max_ns)
-        if not (dt > 0 and math.isfinite(dt)):
-            raise SimulationError(f"step {self.steps}, t = {self.t_ns:.6g} ns: time step {dt} is not positive")
+        if not (dt > DT_FLOOR_FRACTION * self.dt_first_ns and math.isfinite(dt)):
+            raise SimulationError(f"step {self.steps}, t = {self.t_ns:.6g} ns: the time step collapsed to {dt:.3g} ns, "
+                                  f"below {DT_FLOOR_FRACTION:g} of the first step's {self.dt_first_ns:.3g} ns "
+                                  f"(particle {self._fastest_particle()} has the shortest D/c_b)")
         p1, f1 = self._piston_power()
         self.solver.advance(dt, 0)
         self._evaluate(self.t_ns + dt)
