@@ -36,14 +36,20 @@ U*_ij ("contact"). Its Riemann part, (s_j - s_i)/(Z_i + Z_j), is a volume-diffus
 not integrate to zero across a shock where h, V and Z change: it moves volume from the shocked
 plateau back to the piston, so the plateau density ends 0.21 % below the Rankine-Hugoniot value
 whatever D, h or CFL (1D, 4 km/s piston into diamond: rho -0.21 %, P -1.0 %, Us -0.6 %). With the
-pair-average velocity (U_i + U_j)/2 in theta_dot and L ("average", the default) the same run gives
-rho, P, Us within 0.05 % and converges with D; the Riemann solver still supplies the dissipation
+pair-average velocity (U_i + U_j)/2 in theta_dot and L ("average", the default; at a piston
+wall the wall's own velocity, which is the contact velocity there: with the average the first
+particles lost energy to e = -2 x the Hugoniot's, a converse of Noh's wall heating) the same run
+gives rho, P, Us within 0.05 %; the Riemann solver still supplies the dissipation
 through T* and U* in the momentum and energy equations. The price: with "average" the energy
 equation is no longer consistent with the volume change pair by pair, and under a violent,
 strongly compressing drive (140 GPa applied in 0.3 ns to the free face of polystyrene, 3x
 compression) the first particles come out at e = +110 and -220 MJ/kg, where "contact" gives the
-Hugoniot's 20. So the ablator scene runs "contact"; the diamond piston scenes run the default.
-Both are a compile-time switch.
+Hugoniot's 20. The laser-driven diamond column does the same in a milder form: its drive
+unloads from 5.9 to 1.8 km/s within a nanosecond, and with "average" the particles at the driven
+face end at e = -15 .. +26 MJ/kg (D = 0.1 um; the loop guard stops such a run), where "contact"
+keeps 0 < e < 11 MJ/kg and gives the same wave states within 2 %. So the ablator and the diamond
+laser scenes run "contact"; the constant-velocity piston scenes run the default. Both are a
+compile-time switch.
 
 Integration: the two-stage SSP Runge-Kutta scheme (Heun), y1 = y0 + dt f(y0),
 y = (y0 + y1 + dt f(y1))/2, with ln(rho) integrated (so rho stays positive) and the von Mises
@@ -84,10 +90,12 @@ NORM_MAX = 1.05
 #: rest (their rates are not computed: ``rates(skip=1)``)
 REST_FRACTION = 1e-12
 
-#: specific internal energy (MJ/kg) below which a state is unphysical (the loop guard): every
-#: tishock material has e >= 0 on its isentropes from the reference state; this leaves room for
-#: round-off at free surfaces
-E_FLOOR = -1e-3
+#: the loop guard: a specific internal energy below -E_FLOOR_FRACTION u_max^2/2 (u_max: the
+#: fastest particle) is unphysical. Every tishock material has e >= 0 on its isentropes from the
+#: reference state; the slack admits the start-up error next to a piston that jumps to its
+#: velocity with the "average" continuity (e down to -5 % of u^2/2 in the first particles: the
+#: converse of Noh's wall heating), not a broken energy balance.
+E_FLOOR_FRACTION = 0.25
 
 #: entries of each material's EoS parameter vector
 N_EOS_PARAMS = 24
@@ -246,11 +254,16 @@ class ContactSPH:
             c = ti.sqrt(c * c + 4.0 / 3.0 * self.s.G[i] / self.s.rho[i])
         return c
 
+    @ti.func
+    def energy_floor(self):
+        return -(E_FLOOR_FRACTION * 0.5 * self.u2_max[None] + 1e-6)
+
     @ti.kernel
     def prepare(self):
         """EoS state and shear modulus of every particle; the CFL time step and checks."""
         self.dt_min[None] = ti.cast(1e30, self.real)
         self.D_max[None] = 0.0
+        e_floor = self.energy_floor()
         for i in range(self.n):
             m = self.s.mat[i]
             rho = self.s.rho[i]
@@ -261,7 +274,7 @@ class ContactSPH:
                       and e < 1e30)
             if ti.static(self.cfg.strength):
                 finite = finite and self.s.S[i].norm_sqr() < 1e60
-            if not (finite and c2 > 0.0 and rho > 0.0 and e >= E_FLOOR):  # NaN fails every comparison
+            if not (finite and c2 > 0.0 and rho > 0.0 and e >= e_floor):  # NaN fails every comparison
                 ti.atomic_or(self.status[None], BAD_STATE)
                 ti.atomic_max(self.bad_particle[None], i)
             self.s.P[i] = ti.max(P, self.mat_pmin[m])
@@ -416,8 +429,8 @@ class ContactSPH:
             dUr = U_star - Ui
             if ti.static(self.cfg.continuity == "contact"):
                 dL = w * dUr.outer_product(e)
-            else:
-                dL = w * (0.5 * (Uj - Ui)).outer_product(e)
+            else:  # the pair average; at the piston wall its prescribed velocity (the contact's)
+                dL = w * (ti.select(wall_i + wall_j > 0.0, 1.0, 0.5) * (Uj - Ui)).outer_product(e)
             wc = w * 2.0 / (ni + self.clamped_norm(j))
             dU = wc * T_star
             de = wc * T_star.dot(dUr)

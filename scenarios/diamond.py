@@ -3,18 +3,28 @@
 - 1D column: 200 um of diamond (D = 0.05 um by default), a 10-row piston layer at its face moving
   with v_P(t, I0) (PHYSICS.md section 5).
 - 2D slab: 630 um along x (periodic) by 240 um along y, D = 0.25 um by default, the piston rows at
-  y < 0 moving with v_P(t, I(x)) across the super-Gaussian spot centred on the slab.
+  y < 0 moving with v_P(t, I(x)) across the super-Gaussian spot centred on the slab (x = W/2).
 
 v_P(t, I) comes from a profile table (default: tishock's own, tishock/data/ablator_profiles.csv,
 made by tishock.ablator_model; or any MULTI/HYADES/HELIOS table in the documented format),
 interpolated by the arrival-aligned method unless told otherwise. Times count from the start
 of the laser pulse. Defaults are the paper's values.
+
+Numerics: the contact-velocity continuity (the paper's form; energy-consistent under the drive's
+fast unloading, see tishock.kernels.sph), CFL 0.3, h = 1.2 D. Work the scene does not need is
+left out: the 2D slab is simulated as its half x in [0, W/2] between two symmetry planes
+(``half_slab``; the spot is symmetric about its centre and, by periodicity, about x = 0), the
+sample is cut at the depth no wave reaches by ``t_end_ns`` (``trim``), and particles the waves
+have not reached are not computed (tishock.simulation.SolverOptions.skip_at_rest).
 """
 
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
+import numbers
+import typing
 from pathlib import Path
 from dataclasses import dataclass, field
 
@@ -29,6 +39,31 @@ from tishock.simulation import PistonDrive, Simulation, SolverOptions
 EOS_CHOICES = ("linear_usup", "generalized_mg")
 SAMPLE_NS = 0.1  # the fronts are sampled every 0.1 ns (tishock.run); output times lie on that grid
 DRIVE_SAMPLE_NS = 0.01
+
+
+def _is_number(v) -> bool:
+    return isinstance(v, numbers.Real) and not isinstance(v, bool)
+
+
+#: the value types of the scene's fields: what each accepts and how an error says it
+_ACCEPTS = {
+    int: (lambda v: isinstance(v, numbers.Integral) and not isinstance(v, bool), "a whole number"),
+    float: (_is_number, "a number"),
+    bool: (lambda v: isinstance(v, bool), "true or false"),
+    str: (lambda v: isinstance(v, str), "a string"),
+    tuple: (lambda v: isinstance(v, (tuple, list)) and all(map(_is_number, v)), "a list of numbers"),
+    dict: (lambda v: isinstance(v, dict), "a table (a [scene.material] section in a scene file)"),
+}
+
+
+@functools.cache
+def _field_types() -> dict[str, tuple[type, bool]]:
+    """Each DiamondScene field -> (its value type, whether it may be None)."""
+    types = {}
+    for name, hint in typing.get_type_hints(DiamondScene).items():
+        args = typing.get_args(hint) or (hint,)
+        types[name] = (next(t for t in args if t is not type(None)), type(None) in args)
+    return types
 
 
 @dataclass(frozen=True)
@@ -55,7 +90,7 @@ class DiamondScene:
     lagrangian_gauges_um: tuple = field(default=(25.0, 50.0, 100.0, 150.0))  # particles starting at these y
     cfl: float = 0.3
     h_factor: float = 1.2  # smoothing length h = h_factor D (kernel support 2h)
-    continuity: str = "average"  # the velocity in theta_dot and L (tishock.kernels.sph)
+    continuity: str = "contact"  # the velocity in theta_dot and L (tishock.kernels.sph; see the docstring)
     n_piston_rows: int = 10
     half_slab: bool = True  # 2D: simulate x in [0, W/2] between two symmetry planes (the spot is symmetric)
     trim: bool = True  # leave out the part of the sample no wave can reach by t_end_ns
@@ -68,27 +103,34 @@ class DiamondScene:
         def bad(name, allowed):
             raise ValueError(f"{name}={getattr(self, name)!r} is not allowed; it must be {allowed}")
 
+        for name, (kind, optional) in _field_types().items():
+            accepts, allowed = _ACCEPTS[kind]
+            value = getattr(self, name)
+            if not (accepts(value) or (optional and value is None)):
+                bad(name, allowed)
         if self.dim not in (1, 2):
             bad("dim", "1 or 2")
+        for name in ("intensity_W_cm2", "t_end_ns", "length_um", "width_um", "depth_um", "R0_um"):
+            if not (math.isfinite(getattr(self, name)) and getattr(self, name) > 0):
+                bad(name, "a finite number > 0")
         if self.D_um is None:
             object.__setattr__(self, "D_um", 0.05 if self.dim == 1 else 0.25)
         size = self.length_um if self.dim == 1 else min(self.width_um, self.depth_um)
         if not (math.isfinite(self.D_um) and 0 < self.D_um <= size / 20):
             bad("D_um", f"> 0 and at most 1/20 of the sample ({size / 20:g} um)")
-        for name in ("intensity_W_cm2", "t_end_ns", "length_um", "width_um", "depth_um", "R0_um"):
-            v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
-                bad(name, "a finite number > 0")
-        if self.Y_GPa < 0:
-            bad("Y_GPa", ">= 0")
+        if not (math.isfinite(self.Y_GPa) and self.Y_GPa >= 0):
+            bad("Y_GPa", "a finite number >= 0")
         if not (-1.0 < self.poisson < 0.5):
             bad("poisson", "in (-1, 0.5)")
-        if self.G_GPa is not None and not self.G_GPa > 0:
-            bad("G_GPa", "> 0 (or None for the constant Poisson ratio)")
+        if self.G_GPa is not None and not (math.isfinite(self.G_GPa) and self.G_GPa > 0):
+            bad("G_GPa", "a finite number > 0 (or unset, for the constant Poisson ratio)")
         if self.eos not in EOS_CHOICES:
             bad("eos", f"one of {', '.join(EOS_CHOICES)}")
         if self.interpolation not in ablator.METHODS:
             bad("interpolation", f"one of {', '.join(ablator.METHODS)}")
+        unsampled = [t for t in self.output_times_ns if not (math.isfinite(t) and t > 0)]
+        if unsampled:
+            raise ValueError(f"output_times_ns={unsampled} are not allowed; output times must be > 0 and finite")
         times = tuple(float(t) for t in self.output_times_ns if t <= self.t_end_ns + 1e-9)
         late = [t for t in self.output_times_ns if t > self.t_end_ns + 1e-9]
         if late and tuple(self.output_times_ns) != DiamondScene.__dataclass_fields__["output_times_ns"].default:
@@ -114,26 +156,28 @@ class DiamondScene:
 
     @staticmethod
     def from_toml(path) -> "DiamondScene":
-        """A scene from the [scene] table of a TOML file; unknown keys are refused with the
-        nearest valid name."""
-        import difflib
+        """A scene from the [scene] table of a TOML file; errors name the file, and unknown keys
+        are refused with the nearest valid name."""
         import tomllib
 
-        with open(path, "rb") as fh:
-            data = tomllib.load(fh)
-        if set(data) - {"scene"} or "scene" not in data:
+        try:
+            with open(path, "rb") as fh:
+                data = tomllib.load(fh)
+        except OSError as err:
+            raise ValueError(f"{path}: the scene file cannot be read ({err.strerror})") from None
+        except tomllib.TOMLDecodeError as err:
+            raise ValueError(f"{path}: not a valid TOML file: {err}") from None
+        if set(data) != {"scene"} or not isinstance(data["scene"], dict):
             raise ValueError(f"{path}: a scene file holds one [scene] table; found {sorted(data) or 'nothing'}")
         opts = dict(data["scene"])
-        valid = [f.name for f in dataclasses.fields(DiamondScene)]
-        for key in opts:
-            if key not in valid:
-                near = difflib.get_close_matches(key, valid, n=1)
-                hint = f"; did you mean {near[0]!r}?" if near else f"; valid keys: {', '.join(valid)}"
-                raise ValueError(f"{path}: unknown key {key!r} in [scene]{hint}")
+        mat_lib.check_keys(f"{path}: [scene]", opts, [f.name for f in dataclasses.fields(DiamondScene)])
         for key in ("output_times_ns", "gauges_um", "lagrangian_gauges_um"):
-            if key in opts:
+            if isinstance(opts.get(key), list):
                 opts[key] = tuple(opts[key])
-        return DiamondScene(**opts)
+        try:
+            return DiamondScene(**opts)
+        except ValueError as err:
+            raise ValueError(f"{path}: {err}") from None
 
     def build_material(self) -> Material:
         """The sample's material: diamond with the scene's EoS and strength, or the user's."""
@@ -155,10 +199,13 @@ class DiamondScene:
         return ablator.load_profiles(self.profiles or SHIPPED_TABLE)
 
     def check_intensity(self, table: ablator.ProfileTable) -> None:
+        """Refuse a peak intensity outside the table's range unless ``extrapolate`` is set (below
+        it v_P scales linearly in I, above it with the Lindl pressure: tishock.ablator)."""
         lo, hi = table.I_range_W_cm2
-        if self.intensity_W_cm2 > hi and not self.extrapolate:
-            raise ValueError(f"intensity_W_cm2={self.intensity_W_cm2:g} is above the profile table "
-                             f"({lo:g} .. {hi:g} W/cm^2); pass extrapolate=True to extrapolate")
+        side = "below" if self.intensity_W_cm2 < lo else "above" if self.intensity_W_cm2 > hi else None
+        if side and not self.extrapolate:
+            raise ValueError(f"intensity_W_cm2={self.intensity_W_cm2:g} is {side} the profile table's range "
+                             f"[{lo:g}, {hi:g}] W/cm^2 ({table.source}); pass extrapolate=True to extrapolate")
 
 
 #: the reach of the waves (see :func:`reach_um`) is taken this much faster than the fastest wave

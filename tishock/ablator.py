@@ -43,7 +43,8 @@ profiles have different lengths, profile i uses the first ``n_samples[i]`` colum
 is padding (NaN, ignored). :func:`save_profiles` writes ``n_samples`` only when it is needed.
 
 Validation (before anything else, :class:`ValueError` naming the file, the field, the offending
-value and its row, and what is allowed): at least two intensities, each finite and > 0 and all
+value and its row, and what is allowed): the file exists (an NPZ file is a zip archive, as
+``numpy.savez`` writes it); at least two intensities, each finite and > 0 and all
 distinct; in each profile t_ns and v_kms of the same length (>= 2 samples), every value finite,
 t_ns strictly increasing.
 
@@ -82,6 +83,7 @@ law. The arrival at higher I would be earlier; that is not extrapolated.
 from __future__ import annotations
 
 import argparse
+import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -300,6 +302,9 @@ def _npz_rows(source: str, data, n: int) -> tuple[tuple, tuple]:
 def read_npz(path) -> ProfileTable:
     """Read the NPZ format described in the module docstring."""
     source = str(path)
+    if not zipfile.is_zipfile(path):
+        raise ValueError(f"{source}: not an NPZ archive; it must be a zip of the arrays {', '.join(CSV_FIELDS)} "
+                         "(numpy.savez)")
     with np.load(path, allow_pickle=False) as data:
         missing = [k for k in CSV_FIELDS if k not in data]
         if missing:
@@ -341,7 +346,10 @@ def _suffix(path) -> str:
 
 def load_profiles(path) -> ProfileTable:
     """Read a profile table from ``.csv`` or ``.npz`` (chosen by the suffix)."""
-    return read_csv(path) if _suffix(path) == ".csv" else read_npz(path)
+    suffix = _suffix(path)
+    if not Path(path).is_file():
+        raise ValueError(f"{path}: no such file; give a profile table ({', '.join(SUFFIXES)})")
+    return read_csv(path) if suffix == ".csv" else read_npz(path)
 
 
 def save_profiles(table: ProfileTable, path) -> None:

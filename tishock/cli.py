@@ -42,19 +42,21 @@ def _material_name(text: str) -> str:
     return text
 
 
-#: the DiamondScene fields the diamond-1d/-2d options set, and those options
-SCENE_FLAGS = {"intensity_W_cm2": "--intensity", "D_um": "--D-um", "t_end_ns": "--t-end-ns", "Y_GPa": "--Y-GPa",
-               "eos": "--eos", "profiles": "--profiles", "extrapolate": "--extrapolate",
-               "interpolation": "--interpolation", "width_um": "--width-um", "depth_um": "--depth-um"}
+#: the fields (of DiamondScene, and the run folder) the diamond commands' options set, and those options
+FLAGS = {"intensity_W_cm2": "--intensity", "D_um": "--D-um", "t_end_ns": "--t-end-ns", "Y_GPa": "--Y-GPa",
+         "width_um": "--width-um", "depth_um": "--depth-um", "extrapolate": "--extrapolate", "out": "--out"}
 
 
-def _in_flags(err: ValueError, fields) -> ValueError:
-    """A scene error in the command line's words: each "field=" of the given fields reads
-    "--flag=" (and "extrapolate=True" reads "--extrapolate")."""
+def _in_flags(err: ValueError, options) -> ValueError:
+    """An error in the command line's words: a message that starts "field=" for a field one
+    of ``options`` set starts "--flag=" instead, and "extrapolate=True" reads "--extrapolate"."""
     text = str(err)
-    for field in fields:
-        text = text.replace(f"{field}=", f"{SCENE_FLAGS[field]}=")
-    return ValueError(text.replace("--extrapolate=True", "--extrapolate"))
+    field = text.split("=", 1)[0]
+    if field in options and field in FLAGS:
+        text = FLAGS[field] + text[len(field):]
+    if "extrapolate" in options:
+        text = text.replace("extrapolate=True", FLAGS["extrapolate"])
+    return ValueError(text)
 
 
 def _add_runtime(p: argparse.ArgumentParser) -> None:
@@ -190,22 +192,20 @@ def diamond_scene(args):
     from tishock.scenarios.diamond import DiamondScene
 
     if args.scene == "scene":
-        scene = DiamondScene.from_toml(args.file)
-        overrides = {k: v for k, v in (("D_um", args.D_um), ("t_end_ns", args.t_end_ns)) if v is not None}
-        set_by_flags = overrides
+        base = DiamondScene.from_toml(args.file)
+        options = {k: v for k, v in (("D_um", args.D_um), ("t_end_ns", args.t_end_ns)) if v is not None}
     else:
+        base = None
         dim = 1 if args.scene == "diamond-1d" else 2
         extra = {"width_um": args.width_um, "depth_um": args.depth_um} if dim == 2 else {}
-        scene = DiamondScene(dim=dim)
-        overrides = dict(intensity_W_cm2=args.intensity, D_um=args.D_um, t_end_ns=args.t_end_ns, Y_GPa=args.Y_GPa,
-                         eos=args.eos, profiles=args.profiles, extrapolate=args.extrapolate,
-                         interpolation=args.interpolation, **extra)
-        set_by_flags = SCENE_FLAGS
+        options = dict(dim=dim, intensity_W_cm2=args.intensity, D_um=args.D_um, t_end_ns=args.t_end_ns,
+                       Y_GPa=args.Y_GPa, eos=args.eos, profiles=args.profiles, extrapolate=args.extrapolate,
+                       interpolation=args.interpolation, **extra)
     try:
-        scene = dataclasses.replace(scene, **overrides)
+        scene = dataclasses.replace(base, **options) if base is not None else DiamondScene(**options)
         scene.check_intensity(scene.profile_table())
     except ValueError as err:
-        raise _in_flags(err, set_by_flags) from None
+        raise _in_flags(err, options) from None
     return scene
 
 
@@ -218,7 +218,10 @@ def run_diamond(args) -> dict:
         return run_resume(args)
     scene = diamond_scene(args)  # the options, the profile table and the intensity, before any folder or particle
     out = args.out or f"runs/diamond_{scene.dim}d_{scene.intensity_W_cm2:.3g}"
-    prepare_run_dir(out, args.overwrite)  # refuse an existing run before any particle is built
+    try:
+        prepare_run_dir(out, args.overwrite)  # refuse an existing run before any particle is built
+    except ValueError as err:
+        raise _in_flags(err, ["out"]) from None
     sim = setup(scene)
     print(f"{sim.name}: {sim.n} particles, I0 = {scene.intensity_W_cm2:.3g} W/cm^2, D = {scene.D_um} um, "
           f"Y = {scene.Y_GPa} GPa, EoS {scene.eos}, to {scene.t_end_ns} ns -> {out}")

@@ -13,7 +13,10 @@ or takes a built-in one with :func:`get`.
 
 from __future__ import annotations
 
+import dataclasses
+import difflib
 import math
+import numbers
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -22,9 +25,24 @@ from tishock.kernels import eos as eos_formulas
 from tishock.kernels import strength as strength_formulas
 
 
-def _positive(owner: str, name: str, value: float) -> None:
-    if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-        raise ValueError(f"{owner}: {name}={value!r} is not allowed; it must be a finite number > 0")
+def _check(owner: str, name: str, value, ok, allowed: str) -> None:
+    """Refuse a value that is not a finite number or fails ok(value), saying what is allowed."""
+    finite = isinstance(value, numbers.Real) and not isinstance(value, bool) and math.isfinite(value)
+    if not (finite and ok(value)):
+        raise ValueError(f"{owner}: {name}={value!r} is not allowed; it must be {allowed}")
+
+
+def _positive(owner: str, name: str, value) -> None:
+    _check(owner, name, value, lambda v: v > 0, "a finite number > 0")
+
+
+def check_keys(where: str, keys, allowed) -> None:
+    """Refuse a key that is not in ``allowed``, suggesting the nearest allowed one."""
+    for key in keys:
+        if key not in allowed:
+            near = difflib.get_close_matches(key, list(allowed), n=1)
+            hint = f"did you mean {near[0]!r}?" if near else f"allowed: {', '.join(sorted(allowed))}"
+            raise ValueError(f"{where}: unknown key {key!r}; {hint}")
 
 
 class EoS:
@@ -75,7 +93,7 @@ class IdealGas(EoS):
     formula = staticmethod(eos_formulas.ideal_gas)
 
     def __post_init__(self):
-        _positive("IdealGas", "gamma - 1", self.gamma - 1.0)
+        _check("IdealGas", "gamma", self.gamma, lambda v: v > 1, "a finite number > 1")
         _positive("IdealGas", "rho0", self.rho0)
 
     def params(self):
@@ -101,8 +119,7 @@ class LinearUsUp(EoS):
         _positive("LinearUsUp", "rho0", self.rho0)
         _positive("LinearUsUp", "c0_kms", self.c0_kms)
         _positive("LinearUsUp", "s", self.s)
-        if not (math.isfinite(self.gamma0) and self.gamma0 >= 0):
-            raise ValueError(f"LinearUsUp: gamma0={self.gamma0!r} is not allowed; it must be >= 0")
+        _check("LinearUsUp", "gamma0", self.gamma0, lambda v: v >= 0, "a finite number >= 0")
 
     def params(self):
         return (float(self.rho0), float(self.c0_kms), float(self.s), float(self.gamma0))
@@ -126,15 +143,14 @@ class Strength:
     poisson: float | None = None
 
     def __post_init__(self):
-        if not (math.isfinite(self.Y_GPa) and self.Y_GPa >= 0):
-            raise ValueError(f"Strength: Y_GPa={self.Y_GPa!r} is not allowed; it must be >= 0")
+        _check("Strength", "Y_GPa", self.Y_GPa, lambda v: v >= 0, "a finite number >= 0")
         if (self.G_GPa is None) == (self.poisson is None):
             raise ValueError("Strength: give exactly one of G_GPa (constant shear modulus) or "
                              f"poisson (constant Poisson ratio); got G_GPa={self.G_GPa!r}, poisson={self.poisson!r}")
         if self.G_GPa is not None:
             _positive("Strength", "G_GPa", self.G_GPa)
-        if self.poisson is not None and not (-1.0 < self.poisson < 0.5):
-            raise ValueError(f"Strength: poisson={self.poisson!r} is not allowed; it must lie in (-1, 0.5)")
+        if self.poisson is not None:
+            _check("Strength", "poisson", self.poisson, lambda v: -1.0 < v < 0.5, "a number in (-1, 0.5)")
 
     @property
     def constant_poisson(self) -> bool:
@@ -165,8 +181,8 @@ class Material:
     P_min_GPa: float | None = None
 
     def __post_init__(self):
-        if self.P_min_GPa is not None and not math.isfinite(self.P_min_GPa):
-            raise ValueError(f"Material {self.name}: P_min_GPa={self.P_min_GPa!r} is not allowed; give a finite number")
+        if self.P_min_GPa is not None:
+            _check(f"Material {self.name}", "P_min_GPa", self.P_min_GPa, lambda v: True, "a finite number")
 
     @property
     def rho0(self) -> float:
@@ -241,18 +257,17 @@ def names() -> list[str]:
     return sorted(list(_BUILTIN) + list(_LAZY))
 
 
-def get(name: str) -> Material:
-    """A built-in material by name; an error naming the allowed ones otherwise.
+def get(name: str, field: str = "material") -> Material:
+    """A built-in material by name; an error naming ``field``, the name and the allowed ones otherwise.
 
     "diamond" uses the linear Us-up EoS, "diamond_gmg" the fitted generalized Mie-Grüneisen one
     (tishock.diamond_eos); both carry the paper's strength.
     """
+    if not (isinstance(name, str) and name in names()):
+        raise ValueError(f"{field}={name!r} is not known; choose one of {', '.join(names())}")
     if name in _LAZY:
         _BUILTIN[name] = _LAZY.pop(name)()
-    try:
-        return _BUILTIN[name]
-    except KeyError:
-        raise ValueError(f"material={name!r} is not known; choose one of {', '.join(names())}") from None
+    return _BUILTIN[name]
 
 
 _EOS_TYPES = {"linear_usup": LinearUsUp, "ideal_gas": IdealGas}
@@ -270,35 +285,47 @@ def from_dict(d: dict, where: str = "material") -> Material:
     "base" = a built-in name starts from that material and replaces only what is given.
     Errors name the key, the value and what is allowed.
     """
-    import dataclasses
-
-    allowed = {"name", "base", "eos", "strength", "source", "P_min_GPa"}
-    unknown = set(d) - allowed
-    if unknown:
-        raise ValueError(f"{where}: unknown key(s) {sorted(unknown)}; allowed: {sorted(allowed)}")
-    base = get(d["base"]) if "base" in d else None
+    d = _table(where, d)
+    check_keys(where, d, ("name", "base", "eos", "strength", "source", "P_min_GPa"))
+    base = get(d["base"], f"{where}.base") if "base" in d else None
     eos = base.eos if base is not None else None
     if "eos" in d:
-        spec = dict(d["eos"])
+        spec = _table(f"{where}.eos", d["eos"])
         kind = spec.pop("kind", None) or (eos.kind if eos is not None else None)
         if kind == "generalized_mg":
             raise ValueError(f"{where}.eos: kind='generalized_mg' takes its fitted set: use base = 'diamond_gmg'")
-        if kind not in _EOS_TYPES:
+        if not (isinstance(kind, str) and kind in _EOS_TYPES):
             raise ValueError(f"{where}.eos: kind={kind!r} is not allowed; choose one of {', '.join(_EOS_TYPES)}")
         cls = _EOS_TYPES[kind]
-        names = {f.name for f in dataclasses.fields(cls)}
-        bad = set(spec) - names
-        if bad:
-            raise ValueError(f"{where}.eos: unknown key(s) {sorted(bad)} for kind {kind!r}; allowed: {sorted(names)}")
-        eos = dataclasses.replace(eos, **spec) if isinstance(eos, cls) else cls(**spec)
+        check_keys(f"{where}.eos", spec, [f.name for f in dataclasses.fields(cls)])
+        eos = _build(f"{where}.eos", cls, spec, eos if isinstance(eos, cls) else None)
     if eos is None:
         raise ValueError(f"{where}: give an [eos] table or a base material")
     strength = base.strength if base is not None else None
     if "strength" in d:
-        spec = dict(d["strength"])
-        bad = set(spec) - {"Y_GPa", "G_GPa", "poisson"}
-        if bad:
-            raise ValueError(f"{where}.strength: unknown key(s) {sorted(bad)}; allowed: Y_GPa, G_GPa, poisson")
-        strength = Strength(**spec)
+        spec = _table(f"{where}.strength", d["strength"])
+        check_keys(f"{where}.strength", spec, ("Y_GPa", "G_GPa", "poisson"))
+        strength = _build(f"{where}.strength", Strength, spec)
     name = d.get("name", base.name if base is not None else "custom")
-    return Material(name, eos, strength, source=d.get("source", "scene file"), P_min_GPa=d.get("P_min_GPa"))
+    return _build(where, Material, dict(name=name, eos=eos, strength=strength, source=d.get("source", "scene file"),
+                                        P_min_GPa=d.get("P_min_GPa")))
+
+
+def _table(where: str, value) -> dict:
+    """A copy of a mapping from a material table; an error naming ``where`` if it is not one."""
+    if not isinstance(value, dict):
+        raise ValueError(f"{where}={value!r} is not allowed; it must be a table of keys and values")
+    return dict(value)
+
+
+def _build(where: str, cls, spec: dict, start=None):
+    """cls(**spec), or ``start`` with the fields in spec replaced; errors name ``where``, the table
+    the values came from."""
+    required = [f.name for f in dataclasses.fields(cls) if f.default is dataclasses.MISSING]
+    missing = [k for k in required if k not in spec]
+    if start is None and missing:
+        raise ValueError(f"{where}: missing key(s) {missing}; {cls.__name__} needs {', '.join(required)}")
+    try:
+        return cls(**spec) if start is None else replace(start, **spec)
+    except ValueError as err:
+        raise ValueError(f"{where}: {err}") from None

@@ -224,8 +224,10 @@ class Simulation:
             what = f"velocity U = {f['U']} km/s is not finite"
         elif not (f["rho"] > 0):
             what = f"density rho = {float(f['rho']):.6g} g/cm^3 is not positive"
-        elif not (f["e"] >= sph.E_FLOOR and np.isfinite(f["e"])):
-            what = f"internal energy e = {float(f['e']):.6g} MJ/kg is negative or not finite (floor {sph.E_FLOOR})"
+        elif not (f["e"] >= (floor := -(sph.E_FLOOR_FRACTION * 0.5 * float(self.solver.u2_max[None]) + 1e-6))
+                  and np.isfinite(f["e"])):
+            what = (f"internal energy e = {float(f['e']):.6g} MJ/kg is not finite or below the floor {floor:.3g} "
+                    f"(-{sph.E_FLOOR_FRACTION:g} u_max^2/2)")
         elif "S" in f and not np.all(np.isfinite(f["S"])):
             what = f"stress deviator S = {f['S']} GPa is not finite"
         elif not np.isfinite(f["P"]):
