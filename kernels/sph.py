@@ -341,21 +341,25 @@ class ContactSPH:
             acc_B = ti.Matrix.zero(self.real, self.dim, self.dim)
             wall_i = ti.cast(self.s.drive[i] >= 0, self.real)
             ni = self.clamped_norm(i)
+            # candidates farther than the widest possible support are dropped before any of their
+            # state is read (two thirds of the 3^dim cells' particles)
+            reach = smoothing.SUPPORT * 0.5 * self.cfg.h_factor * (Di + self.D_max[None])
+            reach2 = reach * reach
             c = self.grid.home_cell(xi)
             for k_row in range(self.grid.n_rows):
                 b1, e1, b2, e2 = self.grid.row_span(c, k_row)
                 for q in range(e1 - b1 + e2 - b2):
                     j = self.grid.sorted[ti.select(q < e1 - b1, b1 + q, b2 + q - (e1 - b1))]
-                    if j != i:
-                        dB, dL, dU, de = self.pair_terms(i, j, self.grid.separation(xi, self.s.x[j]), self.s.U[j],
-                                                         self.stress(j), Ui, rho_i, Di, Zi, Zti, sig_i, wall_i, ni)
+                    d = self.grid.separation(xi, self.s.x[j])
+                    if j != i and d.norm_sqr() < reach2:
+                        dB, dL, dU, de = self.pair_terms(i, j, d, self.s.U[j], self.stress(j), Ui, rho_i, Di, Zi,
+                                                         Zti, sig_i, wall_i, ni)
                         acc_B += dB
                         acc_L += dL
                         acc_U += dU
                         acc_e += de
             if ti.static(self.mirror):
                 # the images of the neighbours in the mirror planes x = a and x = b (symmetry planes)
-                reach = self.support * self.D_max[None]
                 for side in ti.static(range(2)):
                     a = ti.static(self.cfg.mirror_x[side])
                     if ti.abs(xi[0] - a) < reach:
@@ -368,17 +372,18 @@ class ContactSPH:
                                 j = self.grid.sorted[b1 + q]
                                 xj = self.s.x[j]
                                 xj[0] = 2.0 * a - xj[0]
-                                Uj = self.s.U[j]
-                                Uj[0] = -Uj[0]
-                                sig_j = self.stress(j)
-                                sig_j[0, 1] = -sig_j[0, 1]
-                                sig_j[1, 0] = -sig_j[1, 0]
-                                dB, dL, dU, de = self.pair_terms(i, j, xj - xi, Uj, sig_j, Ui, rho_i, Di, Zi, Zti,
-                                                                 sig_i, wall_i, ni)
-                                acc_B += dB
-                                acc_L += dL
-                                acc_U += dU
-                                acc_e += de
+                                if (xj - xi).norm_sqr() < reach2:
+                                    Uj = self.s.U[j]
+                                    Uj[0] = -Uj[0]
+                                    sig_j = self.stress(j)
+                                    sig_j[0, 1] = -sig_j[0, 1]
+                                    sig_j[1, 0] = -sig_j[1, 0]
+                                    dB, dL, dU, de = self.pair_terms(i, j, xj - xi, Uj, sig_j, Ui, rho_i, Di, Zi, Zti,
+                                                                     sig_i, wall_i, ni)
+                                    acc_B += dB
+                                    acc_L += dL
+                                    acc_U += dU
+                                    acc_e += de
             self.s.dU[i] = 2.0 / rho_i * acc_U
             self.s.de[i] = 2.0 / rho_i * acc_e
             L = 2.0 * self.corrected_gradient(acc_L, acc_B)

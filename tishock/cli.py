@@ -15,6 +15,8 @@ import sys
 
 import numpy as np
 
+from tishock import presets
+
 
 def _number(convert, ok, allowed: str):
     """An argparse type: the text as convert() reads it, refused unless finite and ok(value)."""
@@ -62,7 +64,7 @@ def _in_flags(err: ValueError, options) -> ValueError:
 def _add_runtime(p: argparse.ArgumentParser) -> None:
     p.add_argument("--arch", choices=["auto", "cpu", "gpu"], default="auto",
                    help="auto: CUDA if present, else the CPU (default); gpu: fail if no GPU")
-    p.add_argument("--precision", choices=["f64", "f32"], default="f64")
+    p.add_argument("--precision", choices=["f64", "f32"], default=None, help="default f64 (or the preset's)")
     p.add_argument("--threads", type=_positive_int, default=None, help="CPU threads (default: all cores)")
 
 
@@ -109,6 +111,9 @@ def build_parser() -> argparse.ArgumentParser:
         dia.add_argument("--resume", metavar="RUN_DIR", default=None,
                          help="go on with the stopped run in RUN_DIR from its last checkpoint (its scene.toml)")
         dia.add_argument("--no-render", action="store_true", help="skip the pictures")
+        dia.add_argument("--preset", choices=list(presets.PRESETS), default=None,
+                         help="particle size and precision of a named preset (docs/tradeoffs.md); "
+                              "--D-um and --precision given explicitly win")
         _add_runtime(dia)
 
     sf = scenes.add_parser("scene", help="a diamond scene file (TOML with a [scene] table)")
@@ -257,6 +262,18 @@ def _fmt_wave(w) -> str:
     return f"y {w['y_um']:.1f} um, u {w['u_kms']:.2f} km/s, rho {w['rho_gcc']:.3f}, P {w['P_GPa']:.0f} GPa{speed}"
 
 
+def _apply_preset(args) -> None:
+    """Fill the particle size and precision the command line left open from --preset, then the defaults."""
+    if getattr(args, "preset", None):
+        opts = presets.options(args.preset, 1 if args.scene == "diamond-1d" else 2)
+        if args.D_um is None:
+            args.D_um = opts["D_um"]
+        if args.precision is None:
+            args.precision = opts["precision"]
+    if args.precision is None:
+        args.precision = "f64"
+
+
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     tools = {"bench": "bench", "report": "report", "sweep": "sweep", "fit": "fit", "tradeoffs": "tradeoffs"}
@@ -265,6 +282,7 @@ def main(argv=None) -> int:
 
         return importlib.import_module(f"tishock.{tools[argv[0]]}").main(argv[1:])
     args = build_parser().parse_args(argv)
+    _apply_preset(args)
     logging.basicConfig(level=logging.INFO, format="%(message)s")
     from tishock import runtime
 
