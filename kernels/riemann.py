@@ -25,15 +25,18 @@ def contact_state(u_i, u_j, s_i, s_j, Z_i, Z_j):
     return u_star, s_star
 
 
-def contact_state_wall(u_i, u_j, s_i, s_j, Z_i, Z_j, wall_i, wall_j, traction: bool = False, s_wall=0.0):
+def contact_state_wall(u_i, u_j, s_i, s_j, Z_i, Z_j, wall_i, wall_j, traction: bool = False, s_wall=0.0,
+                       normal: bool = True):
     """contact_state where one side is a piston particle (wall_* > 0.5).
 
     A velocity wall (traction=False) has infinite impedance: the limit Z_j -> inf gives
-    U* = u_j, s* = s_i + Z_i (u_j - u_i): the piston imposes its velocity and takes whatever
-    traction the sample needs. A traction wall (traction=True, a pressure drive) imposes
+    U* = u_j, s* = s_i + Z_i (u_j - u_i): the piston imposes its velocity and supplies whatever
+    compression the sample needs; it cannot pull (an ablator plasma does not hold a solid in
+    tension): where s* would be tensile the contact opens, s* = 0 and U* = u_i - s_i/Z_i. A traction wall (traction=True, a pressure drive) imposes
     s* = s_wall and the contact moves as the sample's characteristic says:
     U* = u_i + (s_wall - s_i)/Z_i (a gas pushing on the face never pulls on it). Symmetrically
     when i is the wall. Two free (or two wall) particles get the ordinary contact state.
+    normal=False: the tangential problem (shear traction has no sign to clamp).
     """
     u_free, s_free = contact_state(u_i, u_j, s_i, s_j, Z_i, Z_j)
     only_j = (wall_j > 0.5) & (wall_i < 0.5)
@@ -44,8 +47,15 @@ def contact_state_wall(u_i, u_j, s_i, s_j, Z_i, Z_j, wall_i, wall_j, traction: b
         s_j_side = s_wall + 0.0 * s_i
         s_i_side = s_wall + 0.0 * s_j
     else:
-        u_j_side, s_j_side = u_j, s_i + Z_i * (u_j - u_i)
-        u_i_side, s_i_side = u_i, s_j + Z_j * (u_j - u_i)
+        s_j_side = s_i + Z_i * (u_j - u_i)
+        s_i_side = s_j + Z_j * (u_j - u_i)
+        u_j_side = u_j + 0.0 * u_i
+        u_i_side = u_i + 0.0 * u_j
+        if normal:  # a wall that would pull on the sample lets go: the contact is a free surface then
+            u_j_side = ops.where(s_j_side > 0.0, u_i - s_i / Z_i, u_j_side)
+            u_i_side = ops.where(s_i_side > 0.0, u_j + s_j / Z_j, u_i_side)
+            s_j_side = ops.where(s_j_side > 0.0, 0.0 * s_i, s_j_side)
+            s_i_side = ops.where(s_i_side > 0.0, 0.0 * s_j, s_i_side)
     u_star = ops.where(only_j, u_j_side, ops.where(only_i, u_i_side, u_free))
     s_star = ops.where(only_j, s_j_side, ops.where(only_i, s_i_side, s_free))
     return u_star, s_star

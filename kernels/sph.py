@@ -31,24 +31,20 @@ gives the upwind dissipation of that wave), Z = rho c_b for a fluid. Tangential 
 strength): the shear impedance rho c_t = sqrt(rho G), the physical impedance of the transverse
 wave; without strength the tangential velocity is the pair average and the shear traction is 0.
 
-Continuity. The paper (and Parshikov & Medin) take theta_dot and L from the contact velocity
-U*_ij ("contact"). Its Riemann part, (s_j - s_i)/(Z_i + Z_j), is a volume-diffusion term that does
-not integrate to zero across a shock where h, V and Z change: it moves volume from the shocked
-plateau back to the piston, so the plateau density ends 0.21 % below the Rankine-Hugoniot value
-whatever D, h or CFL (1D, 4 km/s piston into diamond: rho -0.21 %, P -1.0 %, Us -0.6 %). With the
-pair-average velocity (U_i + U_j)/2 in theta_dot and L ("average", the default; at a piston
-wall the wall's own velocity, which is the contact velocity there: with the average the first
-particles lost energy to e = -2 x the Hugoniot's, a converse of Noh's wall heating) the same run
-gives rho, P, Us within 0.05 %; the Riemann solver still supplies the dissipation
-through T* and U* in the momentum and energy equations. The price: with "average" the energy
-equation is no longer consistent with the volume change pair by pair, and under a violent,
-strongly compressing drive (140 GPa applied in 0.3 ns to the free face of polystyrene, 3x
-compression) the first particles come out at e = +110 and -220 MJ/kg, where "contact" gives the
-Hugoniot's 20. The laser-driven diamond column does the same in a milder form: its drive
-unloads from 5.9 to 1.8 km/s within a nanosecond, and with "average" the particles at the driven
-face end at e = -15 .. +26 MJ/kg (D = 0.1 um; the loop guard stops such a run), where "contact"
-keeps 0 < e < 11 MJ/kg and gives the same wave states within 2 %. So the ablator and the diamond
-laser scenes run "contact"; the constant-velocity piston scenes run the default. Both are a
+Continuity and work. The paper (and Parshikov & Medin) take theta_dot, L and the work term of
+de from the contact velocity U*_ij ("contact"). Its Riemann part, (s_j - s_i)/(Z_i + Z_j), is a
+volume-diffusion term that does not integrate to zero across a shock where h, V and Z change: it
+moves volume from the shocked plateau back to the piston, so the plateau density ends 0.21 %
+below the Rankine-Hugoniot value whatever D, h or CFL (1D, 4 km/s piston into diamond: rho
+-0.21 %, P -1.0 %, Us -0.6 %). "average" (the default) uses the pair-average velocity
+Ubar = (U_i + U_j)/2 in theta_dot, in L and in the work de_i = sum T*.(Ubar - U_i) (at a piston
+wall the contact's own velocity: the wall's, or the free face's where it lets go): the volume
+change and the work then agree pair by pair, total energy is still conserved exactly (each pair
+exchanges T*.Ubar), and the Riemann traction T* carries the dissipation (its Z (u_j - u_i) part
+is the upwind viscosity). The same piston run gives rho, P, Us within 0.03 % (0.16 % in P at
+6 km/s) and no particle ever has e < 0, where an earlier variant that kept U* in the work term
+left e = -15 MJ/kg at the laser-driven face and -11 MJ/kg in a jittered 2D piston (caught by the
+loop guard). The ablator scene (polystyrene, pressure drive) runs "contact". Both are a
 compile-time switch.
 
 Integration: the two-stage SSP Runge-Kutta scheme (Heun), y1 = y0 + dt f(y0),
@@ -91,11 +87,10 @@ NORM_MAX = 1.05
 REST_FRACTION = 1e-12
 
 #: the loop guard: a specific internal energy below -E_FLOOR_FRACTION u_max^2/2 (u_max: the
-#: fastest particle) is unphysical. Every tishock material has e >= 0 on its isentropes from the
-#: reference state; the slack admits the start-up error next to a piston that jumps to its
-#: velocity with the "average" continuity (e down to -5 % of u^2/2 in the first particles: the
-#: converse of Noh's wall heating), not a broken energy balance.
-E_FLOOR_FRACTION = 0.25
+#: fastest particle) is unphysical: every tishock material has e >= 0 on its isentropes from the
+#: reference state, and the scheme's work term keeps e >= 0 in every scene tested; the slack is
+#: for round-off and the tension behind free surfaces, not for a broken energy balance
+E_FLOOR_FRACTION = 0.01
 
 #: entries of each material's EoS parameter vector
 N_EOS_PARAMS = 24
@@ -428,15 +423,21 @@ class ContactSPH:
                     Ztj = ti.sqrt(self.s.rho[j] * self.s.G[j])
                     if Zti + Ztj > 0.0:
                         ut, st = riemann.contact_state_wall(ut_i, ut_j, tv.dot(sig_i @ e), tv.dot(sig_j @ e), Zti, Ztj,
-                                                            wall_i, wall_j, self.traction_drive)
+                                                            wall_i, wall_j, self.traction_drive, 0.0, False)
                 U_star += ut * tv
                 T_star += st * tv
-            dUr = U_star - Ui
-            if ti.static(self.cfg.continuity == "contact"):
-                dL = w * dUr.outer_product(e)
-            else:  # the pair average; at the piston wall its prescribed velocity (the contact's)
-                dL = w * (ti.select(wall_i + wall_j > 0.0, 1.0, 0.5) * (Uj - Ui)).outer_product(e)
-            wc = w * 2.0 / (ni + self.clamped_norm(j))
+            # the velocity of the pair's volume change and work: the contact velocity, or the pair
+            # average (at a piston wall the contact's: the wall's own, or the free face's)
+            U_pair = U_star
+            if ti.static(self.cfg.continuity == "average"):
+                if wall_i + wall_j < 0.5:
+                    U_pair = 0.5 * (Ui + Uj)
+            dUr = U_pair - Ui
+            dL = w * dUr.outer_product(e)
+            # two piston particles exchange nothing (the layer is rigid and prescribed; neighbouring
+            # columns that move at different velocities would otherwise shear each other and book
+            # that as piston work)
+            wc = w * 2.0 / (ni + self.clamped_norm(j)) * ti.select(wall_i + wall_j > 1.5, 0.0, 1.0)
             dU = wc * T_star
             de = wc * T_star.dot(dUr)
         return dB, dL, dU, de

@@ -10,9 +10,8 @@ made by tishock.ablator_model; or any MULTI/HYADES/HELIOS table in the documente
 interpolated by the arrival-aligned method unless told otherwise. Times count from the start
 of the laser pulse. Defaults are the paper's values.
 
-Numerics: the contact-velocity continuity (the paper's form; energy-consistent under the drive's
-fast unloading, see tishock.kernels.sph), CFL 0.3, h = 1.2 D. Work the scene does not need is
-left out: the 2D slab is simulated as its half x in [0, W/2] between two symmetry planes
+Numerics: the pair-average continuity and work (tishock.kernels.sph), CFL 0.3, h = 1.2 D. Work
+the scene does not need is left out: the 2D slab is simulated as its half x in [0, W/2] between two symmetry planes
 (``half_slab``; the spot is symmetric about its centre and, by periodicity, about x = 0), the
 sample is cut at the depth no wave reaches by ``t_end_ns`` (``trim``), and particles the waves
 have not reached are not computed (tishock.simulation.SolverOptions.skip_at_rest).
@@ -57,7 +56,7 @@ _ACCEPTS = {
 
 
 @functools.cache
-def _field_types() -> dict[str, tuple[type, bool]]:
+def field_types() -> dict[str, tuple[type, bool]]:
     """Each DiamondScene field -> (its value type, whether it may be None)."""
     types = {}
     for name, hint in typing.get_type_hints(DiamondScene).items():
@@ -90,7 +89,7 @@ class DiamondScene:
     lagrangian_gauges_um: tuple = field(default=(25.0, 50.0, 100.0, 150.0))  # particles starting at these y
     cfl: float = 0.3
     h_factor: float = 1.2  # smoothing length h = h_factor D (kernel support 2h)
-    continuity: str = "contact"  # the velocity in theta_dot and L (tishock.kernels.sph; see the docstring)
+    continuity: str = "average"  # the velocity of the volume change and work (tishock.kernels.sph)
     n_piston_rows: int = 10
     half_slab: bool = True  # 2D: simulate x in [0, W/2] between two symmetry planes (the spot is symmetric)
     trim: bool = True  # leave out the part of the sample no wave can reach by t_end_ns
@@ -103,7 +102,7 @@ class DiamondScene:
         def bad(name, allowed):
             raise ValueError(f"{name}={getattr(self, name)!r} is not allowed; it must be {allowed}")
 
-        for name, (kind, optional) in _field_types().items():
+        for name, (kind, optional) in field_types().items():
             accepts, allowed = _ACCEPTS[kind]
             value = getattr(self, name)
             if not (accepts(value) or (optional and value is None)):
@@ -216,14 +215,18 @@ def reach_um(scene: DiamondScene, mat: Material, drive: PistonDrive) -> float:
     """How far into the sample any wave can get by t_end_ns: REACH_SAFETY times the faster of the
     elastic precursor (the HEL state's wave speed) and the hydrodynamic shock driven by the peak
     piston velocity (every wave in between is slower than one of them), times t_end_ns, plus
-    four kernel supports. Beyond it the sample stays at rest and is left out (``trim``)."""
+    four kernel supports. Beyond it the sample stays at rest and is left out (``trim``). A material
+    that never yields (no HEL) has elastic shocks faster than both: nothing is left out."""
     from tishock import exact
 
     u_peak = float(np.max(drive.values))
     V = exact.piston_shock(mat.eos, max(u_peak, 1e-3)).Us_kms
     if mat.has_strength:
-        V = max(V, exact.hel_state(mat).V_kms)
-    return REACH_SAFETY * V * scene.t_end_ns + 4 * 2.4 * scene.D_um
+        hel = exact.yielding_hel_state(mat)
+        if hel is None:
+            return math.inf
+        V = max(V, hel.V_kms)
+    return REACH_SAFETY * V * scene.t_end_ns + 4 * 2 * scene.h_factor * scene.D_um
 
 
 def _drive(scene: DiamondScene, table, I_columns) -> PistonDrive:

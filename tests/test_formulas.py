@@ -79,6 +79,12 @@ def test_riemann_contact_state():
     uw, sw = riemann.contact_state_wall(ui, uj, -Pi, -Pj, Zi, Zj, 0.0, 1.0)
     ul, sl = riemann.contact_state(ui, uj, -Pi, -Pj, Zi, 1e12)
     assert (uw, sw) == pytest.approx((ul, sl), rel=1e-9)
+    # a wall receding faster than the sample can follow does not pull: the contact opens
+    uw, sw = riemann.contact_state_wall(ui, 5.0, -Pi, -Pj, Zi, Zj, 0.0, 1.0)
+    assert sw == 0.0 and uw == pytest.approx(ui + Pi / Zi)
+    # ... but a shear traction keeps its sign (tangential problem)
+    ut, st = riemann.contact_state_wall(ui, 5.0, 3.0, -Pj, Zi, Zj, 0.0, 1.0, normal=False)
+    assert st == pytest.approx(3.0 + Zi * (5.0 - ui)) and ut == 5.0
 
 
 @pytest.mark.parametrize("dim", [1, 2])

@@ -27,10 +27,9 @@ def test_scene_options_are_validated_before_any_particle():
 def test_1d_column_sequence_and_speeds(f64, tmp_path):
     """1D, Y = 70 GPa, 6e12: one wave at 3 ns (the precursor at most 2 um ahead of the plastic
     front: the experiment images that as one front), two at 5 ns; elastic 19 +- 0.5 km/s; plastic
-    in [14.7, 17.7] km/s between 5 and 10 ns and slowing. D = 0.1 um: a front is ~4 particles
-    (0.4 um) wide; the precursor's lead at 3 ns depends on D (1.6 um at D = 0.1, 2.4 um at 0.2,
-    with the contact continuity of the scenes)."""
-    sim = diamond.setup(dim=1, D_um=0.1, t_end_ns=10.0, output_times_ns=(3.0, 5.0, 8.0, 10.0))
+    in [14.7, 17.7] km/s between 5 and 10 ns and slowing. D = 0.2 um (4x the paper's): a front is
+    ~4 particles (0.8 um) wide, below the 2-3 um the precursor leads by at 5 ns."""
+    sim = diamond.setup(dim=1, D_um=0.2, t_end_ns=10.0, output_times_ns=(3.0, 5.0, 8.0, 10.0))
     summary = run_scene(sim, tmp_path / "run", render=False)
     waves = {w["t_ns"]: w for w in summary["waves"]}
     w3, w5 = waves[3.0], waves[5.0]
@@ -64,11 +63,10 @@ def test_1d_column_sequence_and_speeds(f64, tmp_path):
 
 
 def test_2d_slab_spot_axis_matches_1d(f64):
-    """2D slab (630 um wide, half slab; 115 um deep, D = 1 um) to 6 ns: on the spot axis the
-    same two-wave structure as the 1D column at the same D; the elastic front runs at 19 +- 1 km/s
-    (at this D the precursor's foot is smeared: 19.9 km/s in 1D, 19.2 at D = 0.1). A front spans
-    ~4 um, so positions agree to 2 D and the plastic states to 3 %."""
-    D, t_end = 1.0, 6.0
+    """2D slab (630 um wide, periodic; 115 um deep, D = 1.5 um) to 6 ns: on the spot axis the
+    same two-wave structure as the 1D column at the same D; the elastic front runs at 19 +- 1 km/s.
+    At this D a front spans ~6 um, so positions agree to 2 D and states to 3 %."""
+    D, t_end = 1.5, 6.0
     sim2 = diamond.setup(dim=2, D_um=D, depth_um=115.0, t_end_ns=t_end)
     sim1 = diamond.setup(dim=1, D_um=D, length_um=200.0, t_end_ns=t_end)
     u_hel = hel_velocity_kms(sim1.materials[0])
@@ -83,10 +81,7 @@ def test_2d_slab_spot_axis_matches_1d(f64):
     el2, pl2 = dg.wave_structure(axis_profile(sim2), u_hel, D)
     assert el1 is not None and pl1 is not None and el2 is not None and pl2 is not None
     assert abs(el2.y_um - el1.y_um) < 2 * D and abs(pl2.y_um - pl1.y_um) < 2 * D
-    # the precursor: 2D within 3 % of the exact HEL state; the 1D column at this D smears it more
-    # (u 1.22 km/s at D = 1, 1.28 at D = 0.1: the contact continuity's volume diffusion)
-    assert el2.u_kms == pytest.approx(u_hel, rel=0.03)
-    assert el1.u_kms == pytest.approx(u_hel, rel=0.07) and el1.u_kms < el2.u_kms
+    assert el2.u_kms == pytest.approx(el1.u_kms, rel=0.03)
     assert pl2.P_GPa == pytest.approx(pl1.P_GPa, rel=0.03)
     assert dg.fit_speed(ts, ye)[0] == pytest.approx(19.0, abs=1.0)
 

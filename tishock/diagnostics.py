@@ -121,7 +121,9 @@ def wave_structure(prof: Profile, u_hel_kms: float, D_um: float, min_split_um: f
 
     u_hel_kms is the particle velocity of the elastic precursor (the HEL state of the material,
     e.g. from tishock.exact.elastic_plastic_piston; 0 without strength).
-    - Elastic front: where u crosses u_hel/2 (scanning from the undisturbed side).
+    - Elastic front: where u crosses u_el/2 (scanning from the undisturbed side), u_el the smaller
+      of u_hel and the largest u of the profile (a wave below the HEL is elastic throughout;
+      u_hel = inf for a material that never yields).
     - Plastic front: its foot is the farthest point behind the precursor where u exceeds
       u_hel + min_plastic_kms (default 0.1 u_hel + 0.05 km/s); its peak u2 is the largest u within
       30 D (at least 5 um) behind the foot; the front is where u crosses (u_hel + u2)/2 between
@@ -138,9 +140,10 @@ def wave_structure(prof: Profile, u_hel_kms: float, D_um: float, min_split_um: f
     min_split = 5 * D_um if min_split_um is None else min_split_um
     delta = 0.1 * u_hel_kms + 0.05 if min_plastic_kms is None else min_plastic_kms
     y, u = prof.y_um, prof.u_kms
-    if not np.any(u > max(0.02, 0.05 * u_hel_kms)):
+    u_el = min(u_hel_kms, float(np.max(u)))  # the elastic wave's amplitude: the HEL, or less below it
+    if not np.any(u > max(0.02, 0.05 * u_el)):
         return None, None
-    y_e = front_position(y, u, 0.5 * u_hel_kms) if u_hel_kms > 0 else None
+    y_e = front_position(y, u, 0.5 * u_el) if u_hel_kms > 0 else None
     plastic = None
     limit = np.inf  # candidates that are not denser than the HEL state are skipped, and the search
     for _ in range(4):  # goes on behind them (a free surface the precursor reflected from, say)
@@ -163,7 +166,7 @@ def wave_structure(prof: Profile, u_hel_kms: float, D_um: float, min_split_um: f
         return None, plastic  # one wave: not (yet) split, or no strength
     if y_e is None:
         return None, None
-    lo = plastic.y_um if plastic is not None else float(y[np.flatnonzero(u > 0.5 * u_hel_kms)[0]])
+    lo = plastic.y_um if plastic is not None else float(y[np.flatnonzero(u > 0.5 * u_el)[0]])
     gap = y_e - lo
     mid = (y >= lo + 0.3 * gap) & (y <= lo + 0.7 * gap)
     if not np.any(mid):

@@ -224,6 +224,17 @@ def hel_state(material) -> WaveState:
     return WaveState(V1, V1 * (1.0 - rho0 / rho1), rho1, float(eos.pressure(rho1, e1)), e1, S1)
 
 
+def yielding_hel_state(material) -> WaveState | None:
+    """:func:`hel_state`, or None where the material never yields: no strength, or a yield stress
+    the elastic jump does not reach within the EoS range (Y of ~500 GPa and more in diamond)."""
+    if not material.has_strength:
+        return None
+    try:
+        return hel_state(material)
+    except ValueError:
+        return None
+
+
 def elastic_plastic_piston(material, u_p: float) -> ElasticPlasticPiston:
     """Exact two-wave solution of a constant-velocity piston into an elastic-perfectly-plastic
     material at rest, in uniaxial strain, with the material's own EoS and shear modulus.

@@ -25,10 +25,12 @@ AXIS_STRIP_UM = 2.0
 
 
 def hel_velocity_kms(material) -> float:
-    """The precursor particle velocity of a material (0 without strength): its HEL state."""
+    """The precursor particle velocity of a material: its HEL state; 0 without strength, inf
+    where it never yields (every wave is elastic)."""
     if not material.has_strength:
         return 0.0
-    return float(exact.hel_state(material).u_kms)
+    hel = exact.yielding_hel_state(material)
+    return math.inf if hel is None else float(hel.u_kms)
 
 
 def axis_profile(sim, fields: dict | None = None) -> dg.Profile:
@@ -191,7 +193,8 @@ class SceneRun:
         self.scene = sim.scene
         mat = sim.materials[0]
         self.u_hel = hel_velocity_kms(mat)
-        self.rho_hel = float(exact.hel_state(mat).rho_gcc) if mat.has_strength else None
+        hel = exact.yielding_hel_state(mat)
+        self.rho_hel = None if hel is None else float(hel.rho_gcc)
         self.Y = mat.strength.Y_GPa if mat.has_strength else None
         self.times = np.round(np.arange(sample_ns, self.scene.t_end_ns + 0.5 * sample_ns, sample_ns), 10)
         self.outputs = {round(t, 6): k for k, t in enumerate(self.scene.output_times_ns)}
@@ -377,16 +380,17 @@ def summarize(scene, sim, t, y_el, y_pl, states) -> dict:
 
 def books_summary(start: dict, end: dict) -> dict:
     """Energy and momentum books over a run (PHYSICS.md: the piston's work goes into kinetic and
-    internal energy): E = sum m e + sum m U^2/2 (sample), W the piston's work, I its impulse;
-    errors relative to W and to |I|. Energies in g/cm^3 um^dim MJ/kg (the particle mass units)."""
+    internal energy): E = sum m e + sum m U^2/2 (sample), W the piston's work, I its impulse along
+    the shock axis (the last component; across it the symmetry planes of a half slab take
+    momentum); errors relative to W and to |I|. Energies in g/cm^3 um^dim MJ/kg (the particle
+    mass units)."""
     dE = end["energy"] - start["energy"]
     W = end["piston_work"]
-    dp = np.asarray(end["momentum"]) - np.asarray(start["momentum"])
-    impulse = np.asarray(end["piston_impulse"])
-    scale_p = float(np.linalg.norm(impulse))
+    dp = float(np.asarray(end["momentum"])[-1] - np.asarray(start["momentum"])[-1])
+    impulse = float(np.asarray(end["piston_impulse"])[-1])
     return {"piston_work": float(W), "energy_change": float(dE),
             "energy_error_rel": float((dE - W) / W) if W != 0 else None,
-            "momentum_error_rel": float(np.linalg.norm(dp - impulse) / scale_p) if scale_p > 0 else None}
+            "momentum_error_rel": abs(dp - impulse) / abs(impulse) if impulse != 0 else None}
 
 
 def _pictures(out: Path, sim, t, y_el, y_pl, states) -> None:

@@ -253,13 +253,13 @@ class Simulation:
         t0 = time.perf_counter()
         self.solver.save_state()
         self._evaluate(self.t_ns)
-        dt = float(self.solver.dt_min[None])
-        if dt_max_ns is not None:
-            dt = min(dt, dt_max_ns)
-        if not (dt > DT_FLOOR_FRACTION * self.dt_first_ns and math.isfinite(dt)):
-            raise SimulationError(f"step {self.steps}, t = {self.t_ns:.6g} ns: the time step collapsed to {dt:.3g} ns, "
-                                  f"below {DT_FLOOR_FRACTION:g} of the first step's {self.dt_first_ns:.3g} ns "
-                                  f"(particle {self._fastest_particle()} has the shortest D/c_b)")
+        dt_cfl = float(self.solver.dt_min[None])
+        if not (dt_cfl > DT_FLOOR_FRACTION * self.dt_first_ns and math.isfinite(dt_cfl)):
+            raise SimulationError(f"step {self.steps}, t = {self.t_ns:.6g} ns: the time step collapsed to "
+                                  f"{dt_cfl:.3g} ns, below {DT_FLOOR_FRACTION:g} of the first step's "
+                                  f"{self.dt_first_ns:.3g} ns (particle {self._fastest_particle()} has the "
+                                  "shortest D/c_b)")
+        dt = dt_cfl if dt_max_ns is None else min(dt_cfl, dt_max_ns)  # the last step lands on the end time
         p1, f1 = self._piston_power()
         self.solver.advance(dt, 0)
         self._evaluate(self.t_ns + dt)
