@@ -13,8 +13,9 @@ PRESETS = {
         "cost": {},
     },
     "standard": {
-        "purpose": "the default for studies: late states and fronts converged in D, the early peak "
-                   "a few % low in 2D",
+        "purpose": "for studies: fronts, speeds and the late (8-10 ns) states within a few % of the "
+                   "finest runs; the narrow early (3 ns) peak under-resolved in 2D (the largest "
+                   "difference from Table 1)",
         1: {"D_um": 0.1, "precision": "f64"},
         2: {"D_um": 1.0, "precision": "f64"},
         "cost": {},
@@ -24,8 +25,8 @@ PRESETS = {
                    "meant for a GPU",
         1: {"D_um": 0.05, "precision": "f64"},
         2: {"D_um": 0.25, "precision": "f64"},
-        "cost": {2: "not run here: the half slab is 1.2 million particles; from the bench, about 1.5 h on "
-                    "2 CPU cores (see docs/tradeoffs.md)"},
+        "cost": {2: "not run here: the half slab is 1.2 million particles x ~2,700 steps; extrapolated "
+                    "from the bench (0.55 M particle-steps/s on 2 threads), about 1.6 h on 2 CPU cores"},
     },
 }
 

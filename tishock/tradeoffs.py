@@ -215,7 +215,10 @@ def write_doc(records: list[dict], doc: Path, picture: Path) -> Path:
             "dimension (marked reference). Wall time: the step loop on one CPU thread of this 2-core machine, "
             "two runs at a time. 'states' is the largest relative error of u and P of both waves at 3-10 ns; "
             "'fronts' the largest front-position difference at 5-10 ns; 'vs Table 1' the largest difference "
-            "of u, rho, P from the paper's SPH (which is not an exact answer).", "",
+            "of u, rho, P from the paper's SPH (which is not an exact answer). Each wall time is one "
+            "measurement on a shared machine (other jobs ran beside some of them): differences under "
+            "~1.5x between small runs are noise; f32 against f64 and the CFL rows are measured side by "
+            "side.", "",
             markdown_table(records), "", f"![wall time against state error]({picture.name})", "",
             "Reconstruction order: tishock's contact solver is first order (the Riemann problem takes the "
             "particles' own states); a second-order (MUSCL-type) reconstruction is not built, so that axis "
