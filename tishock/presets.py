@@ -26,7 +26,7 @@ PRESETS = {
         1: {"D_um": 0.05, "precision": "f64"},
         2: {"D_um": 0.25, "precision": "f64"},
         "cost": {2: "not run here: the half slab is 1.2 million particles x ~2,700 steps; extrapolated "
-                    "from the bench (0.55 M particle-steps/s on 2 threads), about 1.6 h on 2 CPU cores"},
+                    "from the bench (0.5 M particle-steps/s, f64, 2 threads), about 1.8 h on 2 CPU cores"},
     },
 }
 
