@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from tishock import io
-from tishock.run import CHECKPOINT, SceneRun, prepare_run_dir, resume_scene
+from tishock.run import CHECKPOINT, SceneRun, prepare_run_dir, resume_scene, run_scene, scene_toml
 from tishock.scenarios import diamond
 from tishock.simulation import DT_FLOOR_FRACTION, SimulationError
 
@@ -22,8 +22,6 @@ SCENE = dict(dim=1, D_um=0.5, t_end_ns=4.0, output_times_ns=(2.0, 3.0, 4.0))
 def _scene_run(tmp_path, name="run"):
     sim = diamond.setup(**SCENE)
     out = prepare_run_dir(tmp_path / name, overwrite=False)
-    from tishock.run import scene_toml
-
     io.atomic_write_bytes(out / "scene.toml", scene_toml(sim.scene).encode())
     return sim, SceneRun(sim, out, log=lambda *a: None)
 
@@ -132,8 +130,6 @@ def test_energy_and_momentum_books_of_a_diamond_run(f64, tmp_path):
     """The piston's work equals the change of kinetic + internal energy over a whole 1D diamond run
     (6e12 W/cm^2, strength on, to 12 ns); the summary reports the drift."""
     sim = diamond.setup(dim=1, D_um=0.5, t_end_ns=12.0)
-    from tishock.run import run_scene
-
     books = run_scene(sim, tmp_path / "books", render=False, log=lambda *a: None)["books"]
     assert books["piston_work"] > 0
     assert abs(books["energy_error_rel"]) < 1e-3

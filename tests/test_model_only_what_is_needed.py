@@ -50,13 +50,15 @@ def test_half_slab_equals_the_full_periodic_slab(f64):
     full = diamond.setup(half_slab=False, **kw)
     assert half.n_drive == full.n_drive // 2 and half.n == full.n // 2
     assert half.spot_x_um == full.spot_x_um
+    # match the particles by their initial (exact lattice) positions
+    x0_half, x0_full = half.fields()["x"], full.fields()["x"]
     for sim in (half, full):
         sim.run(5.0)
     fh, ff = half.fields(), full.fields()
-    left = np.concatenate([np.flatnonzero(ff["drive"] >= 0), np.flatnonzero(ff["drive"] < 0)])
-    left = left[ff["x"][left, 0] < half.spot_x_um]
-    order = np.lexsort((np.round(ff["x"][left, 0], 6), np.round(ff["x"][left, 1], 6)))
-    order_h = np.lexsort((np.round(fh["x"][:, 0], 6), np.round(fh["x"][:, 1], 6)))
+    left = np.flatnonzero(x0_full[:, 0] < half.spot_x_um)
+    order = np.lexsort((x0_full[left, 0], x0_full[left, 1]))
+    order_h = np.lexsort((x0_half[:, 0], x0_half[:, 1]))
+    assert np.array_equal(x0_full[left[order]], x0_half[order_h])
     a, b = _common(ff, left[order]), _common(fh, order_h)
     moved = np.abs(a["U"][:, 1]).max()
     assert moved > 1.0  # the waves are in
