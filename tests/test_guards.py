@@ -123,7 +123,7 @@ def test_kill_9_while_writing_keeps_the_previous_files_and_resumes(tmp_path, tar
     ref = tmp_path / "ref"
     subprocess.run([sys.executable, "-m", "tishock.cli", *_cli_args(ref)], check=True, capture_output=True, timeout=300)
     assert json.loads((run / "summary.json").read_text()) == json.loads((ref / "summary.json").read_text())
-    assert len(io.read_pvd(run)) == len(io.read_pvd(ref)) == 1
+    assert [t for t, _ in io.read_pvd(run)] == [t for t, _ in io.read_pvd(ref)] == [3.0, 4.0]  # output, end state
 
 
 def test_energy_and_momentum_books_of_a_diamond_run(f64, tmp_path):

@@ -3,6 +3,11 @@
 Scenes: ``diamond-1d`` and ``diamond-2d`` (the paper's column and slab, run folder output),
 ``scene FILE`` (a TOML scene file), ``resume RUN_DIR`` (go on from a checkpoint), ``piston`` (a
 constant-velocity piston, measured against the exact answer) and ``sod`` (Sod's shock tube).
+
+Exit codes: 0 done; 2 bad input (nothing was run; the message names the option, its value and
+what is allowed); 3 the run went bad (the loop guard stopped it: a non-finite or negative state,
+a collapsing time step, a grid that cannot hold the particles; its last good checkpoint is kept);
+1 any other failure; 130 stopped by SIGINT/SIGTERM after writing a checkpoint.
 """
 
 from __future__ import annotations
@@ -16,6 +21,9 @@ import sys
 import numpy as np
 
 from tishock import presets
+
+#: exit codes (see the module docstring)
+EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_RUN_WENT_BAD, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 
 
 def _number(convert, ok, allowed: str):
@@ -68,6 +76,51 @@ def _add_runtime(p: argparse.ArgumentParser) -> None:
     p.add_argument("--threads", type=_positive_int, default=None, help="CPU threads (default: all cores)")
 
 
+def _add_checkpoint_every(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--checkpoint-every-ns", type=_positive_float, default=1.0, metavar="NS",
+                   help="simulated time between checkpoints (default 1 ns; a resumed run keeps its own)")
+
+
+#: the options a resumed run may take: how it runs, not what it runs (that is its scene.toml)
+RESUME_OPTIONS = ("--resume", "--no-render", "--arch", "--precision", "--threads")
+
+
+def given_options(parser: argparse.ArgumentParser, argv) -> list[str]:
+    """The long options of ``parser`` that ``argv`` sets, as the parser spells them (argparse's
+    unambiguous abbreviations and ``--opt=value`` resolved)."""
+    known = [o for a in parser._actions for o in a.option_strings if o.startswith("--")]
+    given = []
+    for token in argv:
+        if not token.startswith("--") or token == "--":
+            continue
+        word = token.split("=", 1)[0]
+        match = [o for o in known if o == word] or [o for o in known if o.startswith(word)]
+        if len(match) == 1 and match[0] not in given:
+            given.append(match[0])
+    return given
+
+
+def refuse_options_on_resume(parser: argparse.ArgumentParser, argv) -> None:
+    """A resumed run goes on as its scene.toml says: options that would change the scene are
+    refused, each named, before anything runs."""
+    ignored = [o for o in given_options(parser, argv) if o not in RESUME_OPTIONS]
+    if ignored:
+        raise ValueError(f"--resume goes on with the run as its scene.toml says; {', '.join(ignored)} would be "
+                         f"ignored: drop {'it' if len(ignored) == 1 else 'them'}, or start a new run with --out "
+                         f"(allowed with --resume: {', '.join(RESUME_OPTIONS[1:])})")
+
+
+def check_json_path(path) -> None:
+    """--json FILE: refused before the run unless its folder exists and FILE is not a folder."""
+    from pathlib import Path
+
+    p = Path(path)
+    if p.is_dir():
+        raise ValueError(f"--json={path!r} is a folder; give a file name")
+    if not p.parent.is_dir():
+        raise ValueError(f"--json={path!r}: the folder {str(p.parent)!r} does not exist; create it first")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="tishock", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -111,6 +164,7 @@ def build_parser() -> argparse.ArgumentParser:
         dia.add_argument("--resume", metavar="RUN_DIR", default=None,
                          help="go on with the stopped run in RUN_DIR from its last checkpoint (its scene.toml)")
         dia.add_argument("--no-render", action="store_true", help="skip the pictures")
+        _add_checkpoint_every(dia)
         dia.add_argument("--preset", choices=list(presets.PRESETS), default=None,
                          help="particle size and precision of a named preset (docs/tradeoffs.md); "
                               "--D-um and --precision given explicitly win")
@@ -124,6 +178,7 @@ def build_parser() -> argparse.ArgumentParser:
     sf.add_argument("--overwrite", action="store_true")
     sf.add_argument("--resume", metavar="RUN_DIR", default=None, help="go on with a stopped run from its checkpoint")
     sf.add_argument("--no-render", action="store_true")
+    _add_checkpoint_every(sf)
     _add_runtime(sf)
 
     res = scenes.add_parser("resume", help="go on with a stopped diamond run from its last checkpoint")
@@ -135,6 +190,7 @@ def build_parser() -> argparse.ArgumentParser:
     sod.add_argument("--n-cells", type=_positive_int, default=400)
     sod.add_argument("--json", metavar="FILE", help="also write the result as JSON")
     _add_runtime(sod)
+    parser.scene_parsers = scenes.choices  # name -> the parser of each `tishock run` scene
     return parser
 
 
@@ -230,16 +286,22 @@ def run_diamond(args) -> dict:
     sim = setup(scene)
     print(f"{sim.name}: {sim.n} particles, I0 = {scene.intensity_W_cm2:.3g} W/cm^2, D = {scene.D_um} um, "
           f"Y = {scene.Y_GPa} GPa, EoS {scene.eos}, to {scene.t_end_ns} ns -> {out}")
-    summary = run_scene(sim, out, overwrite=True, render=not args.no_render)
-    for w in summary["waves"]:
-        print(f"  t = {w['t_ns']:4.1f} ns  elastic: {_fmt_wave(w['elastic'])}")
-        print(f"              plastic: {_fmt_wave(w['plastic'])}")
-    print(f"  plastic front vanishes: {summary['plastic_vanishes_ns']} ns; wrote {out}/summary.json")
-    _print_books(summary)
+    summary = run_scene(sim, out, overwrite=True, render=not args.no_render,
+                        checkpoint_every_ns=args.checkpoint_every_ns)
+    _print_summary(summary, out)
     return summary
 
 
-def _print_books(summary) -> None:
+def _print_summary(summary, out) -> None:
+    """The wave states at the output times, the vanishing time and the books, as text."""
+    for w in summary["waves"]:
+        print(f"  t = {w['t_ns']:4.1f} ns  elastic: {_fmt_wave(w['elastic'])}")
+        print(f"              plastic: {_fmt_wave(w['plastic'])}")
+    if summary["note"]:
+        print(f"  {summary['note']}")
+    vanish = summary["plastic_vanishes_ns"]
+    print(f"  plastic front vanishes: {'not by the end time' if vanish is None else f'{vanish:g} ns'}; "
+          f"wrote {out}/summary.json")
     b = summary["books"]
     if b["energy_error_rel"] is not None:
         print(f"  energy books: (change of E - piston work)/work = {b['energy_error_rel']:+.2e}, "
@@ -250,8 +312,7 @@ def run_resume(args) -> dict:
     from tishock.run import resume_scene
 
     summary = resume_scene(args.run_dir, render=not args.no_render)
-    print(f"  plastic front vanishes: {summary['plastic_vanishes_ns']} ns; wrote {args.run_dir}/summary.json")
-    _print_books(summary)
+    _print_summary(summary, args.run_dir)
     return summary
 
 
@@ -281,27 +342,40 @@ def main(argv=None) -> int:
         import importlib
 
         return importlib.import_module(f"tishock.{tools[argv[0]]}").main(argv[1:])
-    args = build_parser().parse_args(argv)
-    _apply_preset(args)
+    parser = build_parser()
+    args = parser.parse_args(argv)
     logging.basicConfig(level=logging.INFO, format="%(message)s")
-    from tishock import runtime
-
-    from tishock.run import Interrupted
+    from tishock import io, runtime
+    from tishock.run import Interrupted, checkpoint_precision
+    from tishock.simulation import SimulationError
 
     try:
+        if getattr(args, "resume", None):
+            refuse_options_on_resume(parser.scene_parsers[args.scene], argv)
+        if getattr(args, "json", None):
+            check_json_path(args.json)
+        run_dir = args.run_dir if args.scene == "resume" else getattr(args, "resume", None)
+        if run_dir and args.precision is None:  # a resumed run keeps the precision it was started with
+            args.precision = checkpoint_precision(run_dir)
+        _apply_preset(args)
         runtime.init(args.arch, args.precision, args.threads)
         result = {"piston": run_piston, "sod": run_sod, "diamond-1d": run_diamond, "diamond-2d": run_diamond,
                   "scene": run_diamond, "resume": run_resume}[args.scene](args)
     except Interrupted as err:
         print(f"tishock: {err}", file=sys.stderr)
-        return 130
-    except (ValueError, RuntimeError) as err:
+        return EXIT_INTERRUPTED
+    except SimulationError as err:
+        print(f"tishock: the run went bad: {err}", file=sys.stderr)
+        return EXIT_RUN_WENT_BAD
+    except ValueError as err:
         print(f"tishock: error: {err}", file=sys.stderr)
-        return 2
+        return EXIT_BAD_INPUT
+    except (RuntimeError, OSError) as err:
+        print(f"tishock: failed: {err}", file=sys.stderr)
+        return EXIT_FAILED
     if getattr(args, "json", None):
-        with open(args.json, "w") as fh:
-            json.dump(result, fh, indent=2)
-    return 0
+        io.write_json_atomic(args.json, result)
+    return EXIT_OK
 
 
 if __name__ == "__main__":

@@ -130,6 +130,14 @@ def prepare_run_dir(out, overwrite: bool) -> Path:
     return out
 
 
+def sample_times_ns(t_end_ns: float, sample_ns: float) -> np.ndarray:
+    """The times the fronts are sampled at: every sample_ns up to t_end_ns, and t_end_ns itself
+    (a run of any end time ends on it, also one shorter than a sample interval)."""
+    grid = np.round(np.arange(1, math.floor(t_end_ns / sample_ns + 1e-9) + 1) * sample_ns, 10)
+    grid = grid[grid < t_end_ns - 1e-9]
+    return np.append(grid, float(t_end_ns))
+
+
 class Interrupted(RuntimeError):
     """A run stopped by SIGINT/SIGTERM after writing a checkpoint it can resume from."""
 
@@ -187,6 +195,8 @@ class SceneRun:
     def __init__(self, sim, out, sample_ns: float = 0.1, checkpoint_every_ns: float = 1.0, log=print):
         from tishock.scenarios.diamond import SAMPLE_NS
 
+        if not (math.isfinite(checkpoint_every_ns) and checkpoint_every_ns > 0):
+            raise ValueError(f"checkpoint_every_ns={checkpoint_every_ns!r} is not allowed; it must be a number > 0")
         if abs(sample_ns - SAMPLE_NS) > 1e-12:
             raise ValueError(f"sample_ns={sample_ns} is not allowed; the scenes' output times lie on {SAMPLE_NS} ns")
         self.sim, self.out, self.log = sim, Path(out), log
@@ -196,8 +206,12 @@ class SceneRun:
         hel = exact.yielding_hel_state(mat)
         self.rho_hel = None if hel is None else float(hel.rho_gcc)
         self.Y = mat.strength.Y_GPa if mat.has_strength else None
-        self.times = np.round(np.arange(sample_ns, self.scene.t_end_ns + 0.5 * sample_ns, sample_ns), 10)
+        self.times = sample_times_ns(self.scene.t_end_ns, sample_ns)
         self.outputs = {round(t, 6): k for k, t in enumerate(self.scene.output_times_ns)}
+        self.end_key = round(float(self.times[-1]), 6)
+        #: a run whose end time is no output time also writes its last state as a frame
+        self.end_frame = None if self.end_key in self.outputs else len(self.outputs)
+        self.end_profile: dg.Profile | None = None
         self.checkpoint_every_ns = checkpoint_every_ns
         self.rows: list[tuple[float, float, float]] = []
         self.states: dict = {}
@@ -205,6 +219,8 @@ class SceneRun:
         self.xt: list[np.ndarray] = []  # 1D: u(y) at every sample, for the x-t diagram
         self.xt_grid = np.linspace(-5.0, self.scene.length_um, 800)
         self.books0 = sim.energy_books()  # energy and momentum at the start (t = 0)
+        f = sim.fields()
+        self.energy_scale = float(np.sum(f["mass"][f["drive"] < 0]))  # sample mass x (1 km/s)^2
         self._stop = None
 
     # ---- checkpoints ----
@@ -214,6 +230,7 @@ class SceneRun:
         data["gauge_rows"] = np.array(self.gauges.rows, dtype=np.float64).reshape(-1, 7)
         data["books0_energy"] = np.float64(self.books0["energy"])
         data["books0_momentum"] = np.asarray(self.books0["momentum"])
+        data["checkpoint_every_ns"] = np.float64(self.checkpoint_every_ns)
         if self.xt:
             data["xt"] = np.array(self.xt)
         for key, (el, pl, prof) in self.states.items():
@@ -235,6 +252,8 @@ class SceneRun:
             self.gauges.rows = [tuple(r) for r in ck["gauge_rows"]]
             self.books0 = {"energy": float(ck["books0_energy"]), "momentum": np.array(ck["books0_momentum"])}
             self.xt = list(ck["xt"]) if "xt" in ck.files else []
+            if "checkpoint_every_ns" in ck.files:  # the interval the run was started with
+                self.checkpoint_every_ns = float(ck["checkpoint_every_ns"])
             keys = sorted({float(k.split("_")[1]) for k in ck.files if k.startswith("wave_")})
             for key in keys:
                 prof = dg.Profile(**{n: ck[f"prof_{key}_{n}"] for n in _PROFILE_FIELDS})
@@ -271,6 +290,9 @@ class SceneRun:
                 if key in self.outputs:
                     io.write_frame(self.out, self.outputs[key], sim.t_ns, fields, self.Y)
                     self.states[key] = (el, pl, prof)
+                elif key == self.end_key:
+                    io.write_frame(self.out, self.end_frame, sim.t_ns, fields, self.Y)
+                    self.end_profile = prof
                 if self._stop is not None:
                     self.save_checkpoint()
                     raise Interrupted(f"stopped by signal {self._stop} at t = {sim.t_ns:.3f} ns; checkpoint in "
@@ -292,7 +314,7 @@ class SceneRun:
         _write_fronts(self.out / "fronts.csv", t_arr, y_el, y_pl)
         self.gauges.write_csv(self.out / "gauges.csv")
         summary = summarize(self.scene, sim, t_arr, y_el, y_pl, self.states)
-        summary["books"] = books_summary(self.books0, sim.energy_books())
+        summary["books"] = books_summary(self.books0, sim.energy_books(), self.energy_scale)
         io.write_json_atomic(self.out / "summary.json", summary)
         rt = current()
         io.write_manifest(self.out, arch=rt.arch, precision=rt.precision, threads=rt.threads, particles=sim.n,
@@ -300,8 +322,11 @@ class SceneRun:
                           mirror_plane_x_um=sim.spot_x_um if sim.mirror_x is not None else None)
         self.save_checkpoint()
         if render:
-            _pictures(self.out, sim, t_arr, y_el, y_pl, self.states)
-            if self.xt:
+            profiles = [(key, self.states[key][2]) for key in sorted(self.states)]
+            if not profiles and self.end_profile is not None:
+                profiles = [(sim.t_ns, self.end_profile)]
+            _pictures(self.out, sim, t_arr, y_el, y_pl, profiles)
+            if len(self.xt) >= 2:
                 from tishock import render
 
                 render.plot_xt(self.out / "renders" / "xt_u.png", t_arr, [self.xt_grid] * len(self.xt), self.xt,
@@ -310,12 +335,21 @@ class SceneRun:
 
 
 def run_scene(sim, out, sample_ns: float = 0.1, overwrite: bool = False, render: bool = True,
-              log=print) -> dict:
+              log=print, checkpoint_every_ns: float = 1.0) -> dict:
     """Run a diamond simulation (from tishock.scenarios.diamond.setup) into the folder `out`;
     returns the summary (also written as summary.json)."""
     out = prepare_run_dir(out, overwrite)
     io.atomic_write_bytes(out / "scene.toml", scene_toml(sim.scene).encode())
-    return SceneRun(sim, out, sample_ns, log=log).run(render)
+    return SceneRun(sim, out, sample_ns, checkpoint_every_ns, log=log).run(render)
+
+
+def checkpoint_precision(out) -> str:
+    """The precision ("f64" or "f32") the stopped run in folder `out` was computed in."""
+    path = Path(out) / CHECKPOINT
+    if not path.exists():
+        raise ValueError(f"resume: {path} does not exist; nothing to resume")
+    with np.load(path) as ck:
+        return str(ck["sim_precision"])
 
 
 def resume_scene(out, render: bool = True, log=print) -> dict:
@@ -366,7 +400,10 @@ def summarize(scene, sim, t, y_el, y_pl, states) -> dict:
             return d
 
         waves.append({"t_ns": key, "elastic": entry(el, V_el), "plastic": entry(pl, V_pl)})
+    entered = bool(np.any(np.isfinite(y_el)) or np.any(np.isfinite(y_pl)))
+    note = None if entered else no_wave_note(sim)
     return {
+        "note": note,
         "scene": sim.name, "intensity_W_cm2": scene.intensity_W_cm2, "D_um": scene.D_um,
         "Y_GPa": sim.materials[0].strength.Y_GPa if sim.materials[0].has_strength else 0.0,
         "eos": sim.materials[0].eos.kind, "material": sim.materials[0].name, "t_end_ns": sim.t_ns,
@@ -378,27 +415,45 @@ def summarize(scene, sim, t, y_el, y_pl, states) -> dict:
     }
 
 
-def books_summary(start: dict, end: dict) -> dict:
+#: books are not judged while the piston's work is below this fraction of the energy scale
+BOOKS_MIN_WORK_FRACTION = 1e-9
+
+
+def no_wave_note(sim) -> str:
+    """What a run that ended before any wave entered the sample says about it."""
+    arrives = sim.drive.first_motion_ns()
+    when = ("the drive does not move the sample's face before this end time" if arrives is None else
+            f"the drive starts to move the sample's face at {arrives:.3g} ns")
+    return f"no wave has entered the sample yet by t = {sim.t_ns:.4g} ns ({when})"
+
+
+def books_summary(start: dict, end: dict, energy_scale: float) -> dict:
     """Energy and momentum books over a run (PHYSICS.md: the piston's work goes into kinetic and
     internal energy): E = sum m e + sum m U^2/2 (sample), W the piston's work, I its impulse along
     the shock axis (the last component; across it the symmetry planes of a half slab take
     momentum); errors relative to W and to |I|. Energies in g/cm^3 um^dim MJ/kg (the particle
-    mass units)."""
+    mass units). While W is below BOOKS_MIN_WORK_FRACTION of ``energy_scale`` (the sample's
+    mass times 1 (km/s)^2: the drive has not yet done measurable work) the errors are None: they
+    would be round-off over round-off."""
     dE = end["energy"] - start["energy"]
     W = end["piston_work"]
     dp = float(np.asarray(end["momentum"])[-1] - np.asarray(start["momentum"])[-1])
     impulse = float(np.asarray(end["piston_impulse"])[-1])
+    judged = abs(W) > BOOKS_MIN_WORK_FRACTION * energy_scale
     return {"piston_work": float(W), "energy_change": float(dE),
-            "energy_error_rel": float((dE - W) / W) if W != 0 else None,
-            "momentum_error_rel": abs(dp - impulse) / abs(impulse) if impulse != 0 else None}
+            "energy_error_rel": float((dE - W) / W) if judged else None,
+            "momentum_error_rel": abs(dp - impulse) / abs(impulse) if judged and impulse != 0 else None}
 
 
-def _pictures(out: Path, sim, t, y_el, y_pl, states) -> None:
+def _pictures(out: Path, sim, t, y_el, y_pl, profiles) -> None:
+    """fronts.png, profiles.png (the profiles at the output times, or the last one) and, in 2D,
+    the maps of every frame."""
     from tishock import render
 
     renders = out / "renders"
     renders.mkdir(exist_ok=True)
     render.plot_fronts(renders / "fronts.png", t, y_el, y_pl)
-    render.plot_profiles(renders / "profiles.png", [(key, states[key][2]) for key in sorted(states)])
-    if sim.dim == 2 and states:
+    if profiles:
+        render.plot_profiles(renders / "profiles.png", profiles)
+    if sim.dim == 2:
         render.render_run(out)

@@ -12,9 +12,13 @@ to run on the CPU silently.
 
 from __future__ import annotations
 
+import atexit
+import contextlib
+import fcntl
 import logging
 import os
 from dataclasses import dataclass
+from pathlib import Path
 
 log = logging.getLogger("tishock")
 
@@ -51,6 +55,52 @@ class RuntimeInfo:
 
 _current: RuntimeInfo | None = None
 
+#: the environment variable naming tishock's kernel cache folder (default ~/.cache/tishock/taichi)
+CACHE_DIR_ENV = "TISHOCK_CACHE_DIR"
+#: the lock file Taichi's offline cache takes while it reads or writes its index
+TAICHI_CACHE_LOCK = "ticache.lock"
+
+
+def cache_dir() -> Path:
+    """Where tishock keeps its compiled kernels: $TISHOCK_CACHE_DIR, else ~/.cache/tishock/taichi.
+
+    tishock's own folder, not Taichi's shared one, so that every process reading or writing it
+    goes through :func:`cache_lock`."""
+    env = os.environ.get(CACHE_DIR_ENV)
+    return Path(env) if env else Path.home() / ".cache" / "tishock" / "taichi"
+
+
+@contextlib.contextmanager
+def cache_lock():
+    """Hold tishock's lock on the kernel cache (an OS file lock: a process that dies drops it).
+
+    Taichi reads its cache index when it starts and writes the index and new kernels when it is
+    reset, each under a lock file of its own that it gives up on after a few tries: a process that
+    loses the race warns "Lock ... ticache.lock failed", compiles every kernel from scratch and
+    saves nothing, and a process killed while holding it leaves the file behind for good. tishock
+    starts and resets Taichi only while holding this lock, so Taichi's lock is never contended,
+    and a Taichi lock file found while holding it is a dead process's: it is removed."""
+    folder = cache_dir()
+    folder.mkdir(parents=True, exist_ok=True)
+    with open(folder / "tishock.lock", "a") as fh:
+        fcntl.flock(fh, fcntl.LOCK_EX)
+        try:
+            stale = folder / TAICHI_CACHE_LOCK
+            if stale.exists():
+                log.info("removing %s, left by a process that stopped while holding it", stale)
+                stale.unlink(missing_ok=True)
+            yield folder
+        finally:
+            fcntl.flock(fh, fcntl.LOCK_UN)
+
+
+def _reset_taichi() -> None:
+    """Reset Taichi under the cache lock (it writes the kernels compiled since it started)."""
+    import taichi as ti
+
+    with cache_lock():
+        ti.reset()
+
 
 def _check_choice(field: str, value, allowed) -> None:
     if value not in allowed:
@@ -76,7 +126,8 @@ def init(arch: str = "auto", precision: str = "f64", threads: int | None = None,
     real = ti.f64 if precision == "f64" else ti.f32
     n_threads = threads or os.cpu_count() or 1
     common = dict(default_fp=real, default_ip=ti.i32, cpu_max_num_threads=n_threads,
-                  fast_math=False, debug=debug, log_level=ti.WARN)
+                  fast_math=False, debug=debug, log_level=ti.WARN, offline_cache=True,
+                  offline_cache_file_path=str(cache_dir()))
     if arch == "cpu":
         candidates = [ti.cpu]
     elif arch == "auto":
@@ -85,10 +136,13 @@ def init(arch: str = "auto", precision: str = "f64", threads: int | None = None,
         candidates = [ti.cuda, ti.vulkan]
     got = None
     for cand in candidates:
-        ti.init(arch=cand, **common)
+        with cache_lock():
+            ti.init(arch=cand, **common)  # resets a running Taichi first (which writes its cache)
         got = _arch_name(ti.lang.impl.current_cfg().arch)
         if arch != "gpu" or got not in ("x64", "arm64"):
             break
+    if _current is None:
+        atexit.register(_reset_taichi)  # at exit, too, Taichi writes its cache under the lock
     if arch == "gpu" and got in ("x64", "arm64"):
         raise RuntimeError("arch='gpu' was asked for but Taichi found neither CUDA nor Vulkan; "
                            "use arch='auto' or 'cpu' to run on the CPU")

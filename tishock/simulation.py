@@ -80,6 +80,12 @@ class PistonDrive:
                              f"got probe={self.probe!r}")
         object.__setattr__(self, "values", v)
 
+    def first_motion_ns(self, threshold: float = 1e-3) -> float | None:
+        """The first sample time at which a column's drive exceeds ``threshold`` (km/s for a
+        velocity drive, GPa for a pressure drive); None if it never does."""
+        moving = np.flatnonzero(np.any(np.abs(self.values) > threshold, axis=0))
+        return None if len(moving) == 0 else float(self.t0_ns + moving[0] * self.dt_ns)
+
 
 class Simulation:
     """Particles, materials and a piston, advanced by contact-Riemann SPH.
@@ -115,6 +121,7 @@ class Simulation:
         self.n = p.n
         self.n_drive = int(np.sum(p.drive >= 0))
         drive = drive or PistonDrive.constant(0.0)
+        self.drive = drive
         n_cols = drive.values.shape[0]
         if self.n_drive and p.drive.max() >= n_cols:
             raise ValueError(f"piston columns go up to {p.drive.max()} but the drive table has {n_cols} columns")
