@@ -53,6 +53,7 @@ from io import StringIO
 from pathlib import Path
 
 from tishock import io
+from tishock.cli import EXIT_BAD_INPUT
 
 #: the table's columns after the swept parameters (V_plastic_<t>ns_kms columns go after u_elastic_kms)
 RESULT_COLUMNS = ("status", "V_elastic_kms", "u_elastic_kms")
@@ -255,7 +256,7 @@ def run_one(spec: RunSpec) -> tuple[dict, float]:
             log.write(f"$ tishock {' '.join(cmd[4:])}\n".encode())
             log.flush()
             rc = subprocess.run(cmd, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL).returncode
-            if rc in (0, 130):
+            if rc != EXIT_BAD_INPUT:  # a fresh run is tried only when the resume was refused
                 break
     if rc != 0:
         return failed_row(spec, f"exit {rc}: {_log_tail(log_path)}"), time.perf_counter() - t0
