@@ -83,6 +83,15 @@ class CellGrid:
         self.inv_cell[None] = 1.0 / side
         self.dims[None] = [int(d) for d in dims]
 
+    def geometry(self) -> dict[str, np.ndarray]:
+        """The geometry :meth:`configure` laid (origin, cell size, its inverse, cell counts), as
+        host values that :meth:`set_geometry` restores exactly."""
+        return {"origin": self.origin[None].to_numpy(), "cell": np.float64(self.cell_size[None]),
+                "inv_cell": np.float64(self.inv_cell[None]), "dims": self.dims[None].to_numpy()}
+
+    def cell_size_um(self) -> float:
+        return float(self.cell_size[None])
+
     def set_geometry(self, origin, cell_size: float, dims, inv_cell: float) -> None:
         """Restore a geometry exactly as :meth:`configure` once laid it (from a checkpoint)."""
         dims = [int(d) for d in np.asarray(dims).reshape(self.dim)]

@@ -92,6 +92,12 @@ REST_FRACTION = 1e-12
 #: for round-off and the tension behind free surfaces, not for a broken energy balance
 E_FLOOR_FRACTION = 0.01
 
+
+def energy_floor(u2_max):
+    """The loop guard's lowest specific internal energy (MJ/kg): -(E_FLOOR_FRACTION u_max^2/2
+    + 1e-6), u_max^2 in (km/s)^2. Runs in kernels and on the host."""
+    return -(E_FLOOR_FRACTION * 0.5 * u2_max + 1e-6)
+
 #: entries of each material's EoS parameter vector
 N_EOS_PARAMS = 24
 
@@ -184,8 +190,8 @@ class ContactSPH:
         return (1.0 - w) * self.drive_table[col, k] + w * self.drive_table[col, k + 1]
 
     @ti.kernel
-    def apply_drive(self, t: ti.f64):
-        """Set the velocity of every piston particle at time t, after :meth:`prepare`.
+    def _apply_drive(self, t: ti.f64):
+        """Set the velocity of every piston particle at time t, after :meth:`_prepare`.
 
         Velocity drive: the table value. Pressure drive (the table holds P_drive in GPa): the
         contacts with the piston carry the traction -P_drive (``riemann.contact_state_wall``), and
@@ -208,9 +214,13 @@ class ContactSPH:
                 v = ti.Vector.zero(self.real, self.dim)
                 v[self.axis] = self.drive_col_v[col]
                 self.s.U[i] = v
-        # the region the waves have reached: up to the farthest particle moving faster than
-        # REST_FRACTION of the fastest one (ahead of it the discrete front's tail, which decays
-        # by about a decade per 3 D, is below that), plus 1.5 kernel supports
+
+    @ti.kernel
+    def _measure_motion(self):
+        """The fastest particle's U^2 (the energy floor's scale) and the region the waves have
+        reached: up to the farthest particle moving faster than REST_FRACTION of the fastest one
+        (ahead of it the discrete front's tail, which decays by about a decade per 3 D, is below
+        that), plus 1.5 kernel supports (``active_cut``)."""
         self.u2_max[None] = 0.0
         for i in range(self.n):
             ti.atomic_max(self.u2_max[None], self.s.U[i].norm_sqr())
@@ -249,16 +259,12 @@ class ContactSPH:
             c = ti.sqrt(c * c + 4.0 / 3.0 * self.s.G[i] / self.s.rho[i])
         return c
 
-    @ti.func
-    def energy_floor(self):
-        return -(E_FLOOR_FRACTION * 0.5 * self.u2_max[None] + 1e-6)
-
     @ti.kernel
-    def prepare(self):
+    def _prepare(self):
         """EoS state and shear modulus of every particle; the CFL time step and checks."""
         self.dt_min[None] = ti.cast(1e30, self.real)
         self.D_max[None] = 0.0
-        e_floor = self.energy_floor()
+        e_floor = energy_floor(self.u2_max[None])
         for i in range(self.n):
             m = self.s.mat[i]
             rho = self.s.rho[i]
@@ -304,12 +310,12 @@ class ContactSPH:
         return sig
 
     @ti.kernel
-    def rates(self, skip: ti.i32):
+    def _rates(self, skip: ti.i32):
         """dU, de, theta_dot (and dS) of every particle from the current state (a gather).
 
         skip = 1: particles beyond ``active_cut`` along the axis (more than 1.5 kernel supports
         ahead of the farthest particle moving faster than REST_FRACTION of the fastest one, see
-        :meth:`apply_drive`) are at rest among particles at rest: their rates are zero to that
+        :meth:`_measure_motion`) are at rest among particles at rest: their rates are zero to that
         fraction and are not computed. Their kernel normalisation keeps the value of the last full
         evaluation (the lattice has not moved).
         """
@@ -531,7 +537,7 @@ class ContactSPH:
 
     # ---- bookkeeping ------------------------------------------------------------------------
     @ti.kernel
-    def piston_load(self, n_drive: ti.i32):
+    def _piston_load(self, n_drive: ti.i32):
         """Force on the piston particles 0..n_drive-1 from the sample (sum m a, the accelerations
         they would have if free) and its power sum m a.U; a serial sum, so reproducible."""
         self.sum_real[None] = 0.0
@@ -544,7 +550,7 @@ class ContactSPH:
                 self.sum_real[None] += f.dot(ti.cast(self.s.U[i], ti.f64))
 
     @ti.kernel
-    def totals(self):
+    def _totals(self):
         """sum m (e + U^2/2) over all particles' internal energy plus free particles' kinetic
         energy (sum_real), and sum m U over free particles (sum_vec)."""
         self.sum_real[None] = 0.0
@@ -558,6 +564,53 @@ class ContactSPH:
                 en += 0.5 * m * U.dot(U)
                 self.sum_vec[None] += m * U
             self.sum_real[None] += en
+
+    # ---- the solver's face: what the host calls, values returned -----------------------------
+    def check_state(self) -> tuple[int, int]:
+        """EoS state, shear modulus and CFL step of every particle, with the loop guard's checks
+        (the energy floor is that of the fastest motion measured by the last :meth:`rates_at`;
+        0 before the first). Returns (status bits: BAD_STATE, CELL_TOO_SMALL; a bad particle's
+        index or -1)."""
+        self.status[None] = 0
+        self.bad_particle[None] = -1
+        self._prepare()
+        return int(self.status[None]), int(self.bad_particle[None])
+
+    def rates_at(self, t_ns: float, skip_at_rest: bool) -> None:
+        """After :meth:`check_state`: the piston's velocities at t_ns, the motion measure, then the
+        rates of every particle (those at rest left out when ``skip_at_rest``)."""
+        self._apply_drive(t_ns)
+        self._measure_motion()
+        self._rates(int(skip_at_rest))
+
+    def dt_cfl_ns(self) -> float:
+        """The CFL time step of the last :meth:`check_state` (ns)."""
+        return float(self.dt_min[None])
+
+    def max_spacing_um(self) -> float:
+        """The largest particle spacing D of the last :meth:`check_state` (um)."""
+        return float(self.D_max[None])
+
+    def energy_floor_MJkg(self) -> float:
+        """The loop guard's energy floor now (:func:`energy_floor` of the last motion measure)."""
+        return float(energy_floor(float(self.u2_max[None])))
+
+    def active_cut_um(self) -> float:
+        """The edge of the region the waves have reached along the shock axis (um), from the last
+        :meth:`rates_at`."""
+        return float(self.active_cut[None])
+
+    def piston_load(self, n_drive: int) -> tuple[float, np.ndarray]:
+        """(power, force) the sample exerts on the piston particles 0..n_drive-1: sum m a.U and
+        sum m a (the accelerations they would have if free), summed serially (reproducible)."""
+        self._piston_load(n_drive)
+        return float(self.sum_real[None]), np.asarray(self.sum_vec[None].to_numpy(), dtype=np.float64)
+
+    def totals(self) -> tuple[float, np.ndarray]:
+        """(energy, momentum): sum m e over all particles + sum m U^2/2 over free ones, and
+        sum m U over free ones (serial sums)."""
+        self._totals()
+        return float(self.sum_real[None]), np.asarray(self.sum_vec[None].to_numpy(), dtype=np.float64)
 
 
 def _np(real):

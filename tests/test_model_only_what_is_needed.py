@@ -25,7 +25,7 @@ def test_skipping_particles_at_rest_changes_nothing(f64):
         sim.run(4.0)
         runs.append(sim.fields())
         if skip:
-            cut = float(sim.solver.active_cut[None])
+            cut = sim.solver.active_cut_um()
     u_max = np.abs(runs[1]["U"]).max()
     _assert_same_run(runs[0], runs[1], u_max)
     y = runs[0]["x"][:, 1]

@@ -163,7 +163,7 @@ class Simulation:
         self.piston_impulse = np.zeros(self.dim)
         self.dt_ns = float("nan")
         self._evaluate(0.0, skip_at_rest=False)  # the kernel normalisation of the whole initial lattice
-        self.dt_first_ns = float(self.solver.dt_min[None])
+        self.dt_first_ns = self.solver.dt_cfl_ns()
         self.solver.copy_norm()
         # Skipping particles at rest is exact only if rest means no stress: the material starts
         # unstressed and still (P = 0, U = 0 exactly); otherwise (Sod's tube) every particle runs.
@@ -186,7 +186,7 @@ class Simulation:
 
     def _regrid(self) -> None:
         lo, hi = self.grid.bounds(self.state.x)
-        cell = max(float(self.grid.cell_size[None]), self._cell_size(float(self.solver.D_max[None])))
+        cell = max(self.grid.cell_size_um(), self._cell_size(self.solver.max_spacing_um()))
         lo, hi = self._padded_bounds(lo, hi, cell)
         try:
             self.grid.configure(lo, hi, cell)
@@ -205,17 +205,13 @@ class Simulation:
             if self.grid.build(self.state.x) & grid_mod.OUT_OF_GRID:
                 self._regrid()
                 continue
-            self.solver.status[None] = 0
-            self.solver.bad_particle[None] = -1
-            self.solver.prepare()
-            status = int(self.solver.status[None])
+            status, bad = self.solver.check_state()
             if status & sph.BAD_STATE:
-                raise SimulationError(self._bad_state_message(int(self.solver.bad_particle[None])))
+                raise SimulationError(self._bad_state_message(bad))
             if status & sph.CELL_TOO_SMALL:
                 self._regrid()
                 continue
-            self.solver.apply_drive(t_ns)
-            self.solver.rates(int(skip_at_rest and self.skip_at_rest))
+            self.solver.rates_at(t_ns, skip_at_rest and self.skip_at_rest)
             return
         raise SimulationError(f"step {self.steps}: the neighbour grid could not be made to fit the particles")
 
@@ -231,8 +227,7 @@ class Simulation:
             what = f"velocity U = {f['U']} km/s is not finite"
         elif not (f["rho"] > 0):
             what = f"density rho = {float(f['rho']):.6g} g/cm^3 is not positive"
-        elif not (f["e"] >= (floor := -(sph.E_FLOOR_FRACTION * 0.5 * float(self.solver.u2_max[None]) + 1e-6))
-                  and np.isfinite(f["e"])):
+        elif not (f["e"] >= (floor := self.solver.energy_floor_MJkg()) and np.isfinite(f["e"])):
             what = (f"internal energy e = {float(f['e']):.6g} MJ/kg is not finite or below the floor {floor:.3g} "
                     f"(-{sph.E_FLOOR_FRACTION:g} u_max^2/2)")
         elif "S" in f and not np.all(np.isfinite(f["S"])):
@@ -251,16 +246,16 @@ class Simulation:
     def _piston_power(self) -> tuple[float, np.ndarray]:
         if self.n_drive == 0:
             return 0.0, np.zeros(self.dim)
-        self.solver.piston_load(self.n_drive)
+        power, force = self.solver.piston_load(self.n_drive)
         # the sample pulls the piston with F_i = m_i a_i; the piston pushes back with -F_i
-        return -float(self.solver.sum_real[None]), -np.asarray(self.solver.sum_vec[None].to_numpy())
+        return -power, -force
 
     def step(self, dt_max_ns: float | None = None) -> float:
         """One two-stage step of the CFL time step (at most dt_max_ns); returns dt (ns)."""
         t0 = time.perf_counter()
         self.solver.save_state()
         self._evaluate(self.t_ns)
-        dt_cfl = float(self.solver.dt_min[None])
+        dt_cfl = self.solver.dt_cfl_ns()
         if not (dt_cfl > DT_FLOOR_FRACTION * self.dt_first_ns and math.isfinite(dt_cfl)):
             raise SimulationError(f"step {self.steps}, t = {self.t_ns:.6g} ns: the time step collapsed to "
                                   f"{dt_cfl:.3g} ns, below {DT_FLOOR_FRACTION:g} of the first step's "
@@ -303,8 +298,8 @@ class Simulation:
 
         E = sum m e (all) + sum m U^2/2 (free particles); its change must equal the piston work.
         """
-        self.solver.totals()
-        return {"energy": float(self.solver.sum_real[None]), "momentum": self.solver.sum_vec[None].to_numpy(),
+        energy, momentum = self.solver.totals()
+        return {"energy": energy, "momentum": momentum,
                 "piston_work": self.piston_work, "piston_impulse": self.piston_impulse.copy()}
 
     # ---- checkpoints ----------------------------------------------------------------------
@@ -317,9 +312,7 @@ class Simulation:
         out.update(t_ns=np.float64(self.t_ns), steps=np.int64(self.steps), wall_s=np.float64(self.wall_s),
                    piston_work=np.float64(self.piston_work), piston_impulse=self.piston_impulse.copy(),
                    dt_ns=np.float64(self.dt_ns), n=np.int64(self.n), precision=np.array(self.rt.precision),
-                   grid_origin=self.grid.origin[None].to_numpy(), grid_cell=np.float64(self.grid.cell_size[None]),
-                   grid_inv_cell=np.float64(self.grid.inv_cell[None]),
-                   grid_dims=self.grid.dims[None].to_numpy())
+                   **{f"grid_{k}": v for k, v in self.grid.geometry().items()})
         return out
 
     def restore(self, ck: dict) -> None:
