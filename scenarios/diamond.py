@@ -33,10 +33,10 @@ from tishock import ablator
 from tishock import materials as mat_lib
 from tishock.materials import Material, Strength
 from tishock.particles import ParticleSet
-from tishock.simulation import PistonDrive, Simulation, SolverOptions
+from tishock.simulation import PistonDrive, SceneInfo, Simulation, SolverOptions
 
 EOS_CHOICES = ("linear_usup", "generalized_mg")
-SAMPLE_NS = 0.1  # the fronts are sampled every 0.1 ns (tishock.run); output times lie on that grid
+SAMPLE_NS = 0.1  # the fronts are sampled every 0.1 ns (SceneInfo.sample_ns); output times lie on that grid
 DRIVE_SAMPLE_NS = 0.01
 
 
@@ -236,6 +236,30 @@ def _drive(scene: DiamondScene, table, I_columns) -> PistonDrive:
     return PistonDrive(values=v, t0_ns=0.0, dt_ns=DRIVE_SAMPLE_NS)
 
 
+def drive_starts_ns(scene: DiamondScene, table) -> float | None:
+    """When the ablator's shock first moves the sample's face at the peak intensity (the drive's
+    first sample above 1e-3 km/s, searched over the table's whole time range)."""
+    t_last = max(float(np.max(t)) for t in table.t_ns)
+    t = np.arange(0.0, t_last, DRIVE_SAMPLE_NS)
+    v = ablator.interface_velocity_kms(table, t[None, :], np.array([[scene.intensity_W_cm2]]),
+                                       scene.interpolation, scene.extrapolate)
+    return PistonDrive(values=v, t0_ns=0.0, dt_ns=DRIVE_SAMPLE_NS).first_motion_ns()
+
+
+def scene_info(scene: DiamondScene, table, spot_x_um: float | None) -> SceneInfo:
+    """What the runner needs of a diamond scene."""
+    return SceneInfo(t_end_ns=scene.t_end_ns, output_times_ns=scene.output_times_ns, sample_ns=SAMPLE_NS,
+                     D_um=scene.D_um, axis_length_um=scene.length_um if scene.dim == 1 else scene.depth_um,
+                     spot_x_um=spot_x_um, gauges_um=scene.gauges_um, lagrangian_gauges_um=scene.lagrangian_gauges_um,
+                     intensity_W_cm2=scene.intensity_W_cm2, drive_starts_ns=drive_starts_ns(scene, table),
+                     options=scene)
+
+
+def setup_file(path) -> Simulation:
+    """A ready diamond simulation from a scene file (a run folder's scene.toml)."""
+    return setup(DiamondScene.from_toml(path))
+
+
 def setup(scene: DiamondScene | None = None, **options) -> Simulation:
     """A ready diamond simulation: setup(DiamondScene(...)) or setup(dim=2, intensity_W_cm2=7e12, ...)."""
     scene = scene or DiamondScene(**options)
@@ -250,8 +274,8 @@ def setup(scene: DiamondScene | None = None, **options) -> Simulation:
         length = min(scene.length_um, reach_um(scene, mat, drive)) if scene.trim else scene.length_um
         sample = ParticleSet.lattice(1, [0.0], [max(int(round(length / D)), 1)], D, rho0, e0)
         piston = ParticleSet.lattice(1, [-rows * D], [rows], D, rho0, e0, drive=0)
-        sim = Simulation(ParticleSet.concat(piston, sample), [mat], drive, opts, name="diamond_1d")
-        sim.spot_x_um = None
+        sim = Simulation(ParticleSet.concat(piston, sample), [mat], drive, opts, name="diamond_1d",
+                         scene=scene_info(scene, table, None))
     else:
         if scene.half_slab:  # x in [0, W/2]: the spot centre is the symmetry plane x = W/2
             nx = int(round(0.5 * scene.width_um / D))
@@ -266,7 +290,6 @@ def setup(scene: DiamondScene | None = None, **options) -> Simulation:
         sample = ParticleSet.lattice(2, [0.0, 0.0], [nx, ny], D, rho0, e0)
         piston = ParticleSet.lattice(2, [0.0, -rows * D], [nx, rows], D, rho0, e0, drive="column")
         boundary = dict(mirror_x_um=(0.0, nx * D)) if scene.half_slab else dict(periodic_x_um=nx * D)
-        sim = Simulation(ParticleSet.concat(piston, sample), [mat], drive, opts, name="diamond_2d", **boundary)
-        sim.spot_x_um = centre
-    sim.scene = scene
+        sim = Simulation(ParticleSet.concat(piston, sample), [mat], drive, opts, name="diamond_2d",
+                         scene=scene_info(scene, table, centre), **boundary)
     return sim

@@ -22,7 +22,7 @@ SCENE = dict(dim=1, D_um=0.5, t_end_ns=4.0, output_times_ns=(2.0, 3.0, 4.0))
 def _scene_run(tmp_path, name="run"):
     sim = diamond.setup(**SCENE)
     out = prepare_run_dir(tmp_path / name, overwrite=False)
-    io.atomic_write_bytes(out / "scene.toml", scene_toml(sim.scene).encode())
+    io.atomic_write_bytes(out / "scene.toml", scene_toml(sim.scene.options).encode())
     return sim, SceneRun(sim, out, log=lambda *a: None)
 
 
@@ -56,7 +56,7 @@ def test_guard_names_step_time_particle_quantity_and_keeps_the_checkpoint(f64, t
         assert float(ck["sim_t_ns"]) == pytest.approx(1.0)
     assert not (job.out / "summary.json").exists()
     # the stop was caused from outside: resumed, the run finishes and matches an unpoisoned run
-    resumed = resume_scene(job.out, render=False, log=lambda *a: None)
+    resumed = resume_scene(job.out, diamond.setup_file, render=False, log=lambda *a: None)
     _, ref = _scene_run(tmp_path, "ref")
     assert resumed == ref.run(render=False)
 

@@ -49,13 +49,13 @@ def test_half_slab_equals_the_full_periodic_slab(f64):
     half = diamond.setup(half_slab=True, **kw)
     full = diamond.setup(half_slab=False, **kw)
     assert half.n_drive == full.n_drive // 2 and half.n == full.n // 2
-    assert half.spot_x_um == full.spot_x_um
+    assert half.scene.spot_x_um == full.scene.spot_x_um
     # match the particles by their initial (exact lattice) positions
     x0_half, x0_full = half.fields()["x"], full.fields()["x"]
     for sim in (half, full):
         sim.run(5.0)
     fh, ff = half.fields(), full.fields()
-    left = np.flatnonzero(x0_full[:, 0] < half.spot_x_um)
+    left = np.flatnonzero(x0_full[:, 0] < half.scene.spot_x_um)
     order = np.lexsort((x0_full[left, 0], x0_full[left, 1]))
     order_h = np.lexsort((x0_half[:, 0], x0_half[:, 1]))
     assert np.array_equal(x0_full[left[order]], x0_half[order_h])
@@ -67,7 +67,7 @@ def test_half_slab_equals_the_full_periodic_slab(f64):
     assert np.abs(a["rho"] / b["rho"] - 1).max() < 1e-10
     assert np.abs(a["S"] - b["S"]).max() < 1e-7  # GPa
     # the symmetry plane at the spot centre: no flow across it
-    at_plane = fh["x"][:, 0] > half.spot_x_um - 3.0
+    at_plane = fh["x"][:, 0] > half.scene.spot_x_um - 3.0
     assert np.abs(fh["U"][at_plane, 0]).max() < 0.05 * moved
 
 

@@ -54,7 +54,8 @@ def test_a_run_of_any_end_time_writes_its_folder(tishock, tmp_path, dim, t_end_n
         assert summary["note"] is None
         assert abs(summary["books"]["energy_error_rel"]) < 1e-2
     else:
-        assert summary["note"].startswith(f"no wave has entered the sample yet by t = {t_end_ns:g} ns")
+        assert summary["note"] == (f"no wave has entered the sample yet by t = {t_end_ns:g} ns (the drive starts "
+                                   f"to move the sample's face at {DRIVE_STARTS_NS:g} ns)")
         assert "no wave has entered the sample yet" in stdout
         # the drive has done no measurable work: no error ratios of round-off over round-off
         assert summary["books"]["energy_error_rel"] is None and summary["books"]["momentum_error_rel"] is None

@@ -311,7 +311,9 @@ def _print_summary(summary, out) -> None:
 def run_resume(args) -> dict:
     from tishock.run import resume_scene
 
-    summary = resume_scene(args.run_dir, render=not args.no_render)
+    from tishock.scenarios.diamond import setup_file
+
+    summary = resume_scene(args.run_dir, setup_file, render=not args.no_render)
     _print_summary(summary, args.run_dir)
     return summary
 

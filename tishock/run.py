@@ -1,8 +1,9 @@
-"""Running a diamond scene into a run folder (the output contract of DESIGN.md).
+"""Running a scene into a run folder (the output contract of DESIGN.md).
 
-scene -> Simulation -> step loop (fronts sampled every ``sample_ns`` on the spot axis, frames at
-the output times) -> writers (frames/*.vtu + frames.pvd, fronts.csv, summary.json, manifest.json,
-scene.toml) -> renders and plots.
+scene -> Simulation (with the scene's :class:`~tishock.simulation.SceneInfo`) -> step loop
+(fronts sampled every ``sample_ns`` on the spot axis, frames at the output times and the end) ->
+writers (frames/*.vtu + frames.pvd, fronts.csv, gauges.csv, summary.json, manifest.json,
+scene.toml) -> renders and plots. The runner knows scenes only through their SceneInfo.
 """
 
 from __future__ import annotations
@@ -40,7 +41,7 @@ def axis_profile(sim, fields: dict | None = None) -> dg.Profile:
     f = sim.fields() if fields is None else fields
     if sim.dim == 1:
         return dg.axis_profile(f)
-    xc = sim.spot_x_um
+    xc = sim.scene.spot_x_um
     half = max(0.5 * AXIS_STRIP_UM, 0.6 * sim.scene.D_um)
     return dg.axis_profile(f, (xc - half, xc + half))
 
@@ -60,7 +61,7 @@ class Gauges:
         axis = sim.dim - 1
         centre = np.zeros(sim.dim)
         if sim.dim == 2:
-            centre[0] = sim.spot_x_um
+            centre[0] = sim.scene.spot_x_um
         self.fixed = [float(y) for y in fixed_um]
         self.lagrangian = [float(y) for y in lagrangian_um]
         self.particles = []
@@ -190,15 +191,14 @@ class Progress:
 
 
 class SceneRun:
-    """A diamond simulation running into its run folder, resumable from its checkpoint."""
+    """A scene's simulation running into its run folder, resumable from its checkpoint."""
 
-    def __init__(self, sim, out, sample_ns: float = 0.1, checkpoint_every_ns: float = 1.0, log=print):
-        from tishock.scenarios.diamond import SAMPLE_NS
-
+    def __init__(self, sim, out, checkpoint_every_ns: float = 1.0, log=print):
         if not (math.isfinite(checkpoint_every_ns) and checkpoint_every_ns > 0):
             raise ValueError(f"checkpoint_every_ns={checkpoint_every_ns!r} is not allowed; it must be a number > 0")
-        if abs(sample_ns - SAMPLE_NS) > 1e-12:
-            raise ValueError(f"sample_ns={sample_ns} is not allowed; the scenes' output times lie on {SAMPLE_NS} ns")
+        if sim.scene is None:
+            raise ValueError(f"{sim.name}: a run folder needs a scene's simulation (one with a SceneInfo, from a "
+                             "scene module's setup)")
         self.sim, self.out, self.log = sim, Path(out), log
         self.scene = sim.scene
         mat = sim.materials[0]
@@ -206,7 +206,7 @@ class SceneRun:
         hel = exact.yielding_hel_state(mat)
         self.rho_hel = None if hel is None else float(hel.rho_gcc)
         self.Y = mat.strength.Y_GPa if mat.has_strength else None
-        self.times = sample_times_ns(self.scene.t_end_ns, sample_ns)
+        self.times = sample_times_ns(self.scene.t_end_ns, self.scene.sample_ns)
         self.outputs = {round(t, 6): k for k, t in enumerate(self.scene.output_times_ns)}
         self.end_key = round(float(self.times[-1]), 6)
         #: a run whose end time is no output time also writes its last state as a frame
@@ -217,7 +217,7 @@ class SceneRun:
         self.states: dict = {}
         self.gauges = Gauges(sim, self.scene.gauges_um, self.scene.lagrangian_gauges_um)
         self.xt: list[np.ndarray] = []  # 1D: u(y) at every sample, for the x-t diagram
-        self.xt_grid = np.linspace(-5.0, self.scene.length_um, 800)
+        self.xt_grid = np.linspace(-5.0, self.scene.axis_length_um, 800)
         self.books0 = sim.energy_books()  # energy and momentum at the start (t = 0)
         f = sim.fields()
         self.energy_scale = float(np.sum(f["mass"][f["drive"] < 0]))  # sample mass x (1 km/s)^2
@@ -319,7 +319,7 @@ class SceneRun:
         rt = current()
         io.write_manifest(self.out, arch=rt.arch, precision=rt.precision, threads=rt.threads, particles=sim.n,
                           steps=sim.steps, wall_s=sim.wall_s, t_end_ns=sim.t_ns, scene=sim.name,
-                          mirror_plane_x_um=sim.spot_x_um if sim.mirror_x is not None else None)
+                          mirror_plane_x_um=sim.scene.spot_x_um if sim.mirror_x is not None else None)
         self.save_checkpoint()
         if render:
             profiles = [(key, self.states[key][2]) for key in sorted(self.states)]
@@ -334,13 +334,13 @@ class SceneRun:
         return summary
 
 
-def run_scene(sim, out, sample_ns: float = 0.1, overwrite: bool = False, render: bool = True,
-              log=print, checkpoint_every_ns: float = 1.0) -> dict:
-    """Run a diamond simulation (from tishock.scenarios.diamond.setup) into the folder `out`;
+def run_scene(sim, out, overwrite: bool = False, render: bool = True, log=print,
+              checkpoint_every_ns: float = 1.0) -> dict:
+    """Run a scene's simulation (e.g. from tishock.scenarios.diamond.setup) into the folder `out`;
     returns the summary (also written as summary.json)."""
     out = prepare_run_dir(out, overwrite)
-    io.atomic_write_bytes(out / "scene.toml", scene_toml(sim.scene).encode())
-    return SceneRun(sim, out, sample_ns, checkpoint_every_ns, log=log).run(render)
+    io.atomic_write_bytes(out / "scene.toml", scene_toml(sim.scene.options).encode())
+    return SceneRun(sim, out, checkpoint_every_ns, log=log).run(render)
 
 
 def checkpoint_precision(out) -> str:
@@ -352,16 +352,15 @@ def checkpoint_precision(out) -> str:
         return str(ck["sim_precision"])
 
 
-def resume_scene(out, render: bool = True, log=print) -> dict:
-    """Go on with the run in folder `out` from its last checkpoint (same scene, same precision)."""
-    from tishock.scenarios.diamond import DiamondScene, setup
-
+def resume_scene(out, setup_file, render: bool = True, log=print) -> dict:
+    """Go on with the run in folder `out` from its last checkpoint (same scene, same precision);
+    ``setup_file(path)`` sets the scene up again from the folder's scene.toml."""
     out = Path(out)
     if not (out / CHECKPOINT).exists():
         raise ValueError(f"resume: {out / CHECKPOINT} does not exist; nothing to resume")
     for p in io.remove_stale_temporaries(out):
         log(f"removed {p}, left by an interrupted write")
-    sim = setup(DiamondScene.from_toml(out / "scene.toml"))
+    sim = setup_file(out / "scene.toml")
     job = SceneRun(sim, out, log=log)
     job.load_checkpoint()
     log(f"resuming {out} at t = {sim.t_ns:.3f} ns (step {sim.steps})")
@@ -421,8 +420,8 @@ BOOKS_MIN_WORK_FRACTION = 1e-9
 
 def no_wave_note(sim) -> str:
     """What a run that ended before any wave entered the sample says about it."""
-    arrives = sim.drive.first_motion_ns()
-    when = ("the drive does not move the sample's face before this end time" if arrives is None else
+    arrives = sim.scene.drive_starts_ns
+    when = ("the drive never moves the sample's face" if arrives is None else
             f"the drive starts to move the sample's face at {arrives:.3g} ns")
     return f"no wave has entered the sample yet by t = {sim.t_ns:.4g} ns ({when})"
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -87,6 +87,39 @@ class PistonDrive:
         return None if len(moving) == 0 else float(self.t0_ns + moving[0] * self.dt_ns)
 
 
+@dataclass(frozen=True)
+class SceneInfo:
+    """What a scene declares for the runner (tishock.run), carried by its :class:`Simulation`.
+
+    The runner reads this and nothing of the scene's module: the end time, the output times
+    (frames and wave states), the sampling of the fronts, the particle size, the shock axis's
+    extent, where the spot axis is, the gauges, and the scene's own description (``options``: a
+    dataclass of plain values, written as the run's scene.toml, from which the scene can be set up
+    again).
+    """
+
+    t_end_ns: float
+    output_times_ns: tuple[float, ...]
+    sample_ns: float  # the fronts are sampled every sample_ns; the output times lie on that grid
+    D_um: float
+    axis_length_um: float  # the sample's extent along the shock axis (the x-t diagram's range)
+    spot_x_um: float | None = None  # 2D: x of the spot axis (the half slab's symmetry plane); None in 1D
+    gauges_um: tuple[float, ...] = ()  # fixed gauges on the spot axis (y, um)
+    lagrangian_gauges_um: tuple[float, ...] = ()  # gauges riding the particles that start at these y
+    intensity_W_cm2: float | None = None
+    drive_starts_ns: float | None = None  # when the drive first moves the sample's face
+    options: object = field(default=None, compare=False)  # the scene's description (a dataclass)
+
+    def __post_init__(self):
+        if not (math.isfinite(self.sample_ns) and self.sample_ns > 0):
+            raise ValueError(f"SceneInfo.sample_ns={self.sample_ns!r} is not allowed; it must be a number > 0")
+        off = [t for t in self.output_times_ns if abs(t / self.sample_ns - round(t / self.sample_ns)) > 1e-6
+               or not 0 < t <= self.t_end_ns + 1e-9]
+        if off:
+            raise ValueError(f"SceneInfo.output_times_ns: {off} are not multiples of sample_ns={self.sample_ns} "
+                             f"in (0, t_end_ns={self.t_end_ns}]")
+
+
 class Simulation:
     """Particles, materials and a piston, advanced by contact-Riemann SPH.
 
@@ -96,12 +129,14 @@ class Simulation:
 
     def __init__(self, particles: ParticleSet, materials: list[Material], drive: PistonDrive | None = None,
                  options: SolverOptions = SolverOptions(), periodic_x_um: float | None = None,
-                 mirror_x_um: tuple[float, float] | None = None, name: str = "simulation"):
+                 mirror_x_um: tuple[float, float] | None = None, name: str = "simulation",
+                 scene: SceneInfo | None = None):
         from tishock.kernels.sph import ContactSPH, SolverConfig
         from tishock.kernels.state import ParticleState
 
         self.rt = runtime.current()
         self.name = name
+        self.scene = scene  # what the runner needs to know of the scene (None: a bare simulation)
         self.materials = list(materials)
         self.options = options
         self.dim = particles.dim
