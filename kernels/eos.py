@@ -171,7 +171,7 @@ def generalized_mg(rho, e, p):
         dGamma/drho = gamma_c'/D - (gamma_c - gamma_i)/D^2 dD/drho,
         dD/drho     = -(x^(-2/3)/e_a) (2/3 eps/rho + P_c/rho^2)                    (eps > 0, else 0).
     (Bushman, Lomonosov & Fortov 1992; Lomonosov, Laser Part. Beams 25, 567 (2007); the seed
-    paper, "Equation of State". tishock.diamond_eos holds the host class and the diamond fit.)
+    paper, "Equation of State". tishock.eos holds the host class, tishock.commands.eos the diamond fit.)
     """
     pc, dpc, gc, dgc, x23, eps, hot, D, G = _gmg_state(rho, e, p)
     gi = p[17]
@@ -185,3 +185,7 @@ def generalized_mg(rho, e, p):
     dP_drho = dpc + eps * (G + rho * dG_drho) - G * pc / rho
     c2 = dP_drho + P / (rho * rho) * dP_de
     return P, c2
+
+
+#: the formula of each EoS kind, by the name tishock.eos.EOS_TYPES and the scene files use
+FORMULAS = {"ideal_gas": ideal_gas, "linear_usup": linear_usup, "generalized_mg": generalized_mg}

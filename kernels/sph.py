@@ -101,11 +101,8 @@ def energy_floor(u2_max):
 #: entries of each material's EoS parameter vector
 N_EOS_PARAMS = 24
 
-EOS_FORMULAS = {
-    "ideal_gas": eos_formulas.ideal_gas,
-    "linear_usup": eos_formulas.linear_usup,
-    "generalized_mg": eos_formulas.generalized_mg,
-}
+#: the EoS kinds the kernels evaluate (the registry of tishock.kernels.eos)
+EOS_FORMULAS = eos_formulas.FORMULAS
 
 
 @dataclass(frozen=True)

@@ -32,7 +32,7 @@ class AblationPressure:
     ablation-pressure scaling of Lindl, Phys. Plasmas 2, 3933 (1995) (tishock.ablator).
     """
 
-    calibration: float = 0.6  # calibrated: see tishock.ablator_model
+    calibration: float = 0.6  # calibrated: see tishock.commands.ablator
     rise_ns: float = 0.3
     decline: float = 0.5
     pulse_ns: float = 5.0

@@ -6,7 +6,7 @@
   y < 0 moving with v_P(t, I(x)) across the super-Gaussian spot centred on the slab (x = W/2).
 
 v_P(t, I) comes from a profile table (default: tishock's own, tishock/data/ablator_profiles.csv,
-made by tishock.ablator_model; or any MULTI/HYADES/HELIOS table in the documented format),
+made by `tishock ablator generate`; or any MULTI/HYADES/HELIOS table in the documented format),
 interpolated by the arrival-aligned method unless told otherwise. Times count from the start
 of the laser pulse. Defaults are the paper's values.
 
@@ -24,33 +24,29 @@ import functools
 import math
 import numbers
 import typing
-from pathlib import Path
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
-from tishock import ablator
+from tishock import ablator, io
 from tishock import materials as mat_lib
+from tishock.checks import check_keys, is_number
 from tishock.materials import Material, Strength
 from tishock.particles import ParticleSet
 from tishock.simulation import PistonDrive, SceneInfo, Simulation, SolverOptions
 
-EOS_CHOICES = ("linear_usup", "generalized_mg")
 SAMPLE_NS = 0.1  # the fronts are sampled every 0.1 ns (SceneInfo.sample_ns); output times lie on that grid
 DRIVE_SAMPLE_NS = 0.01
-
-
-def _is_number(v) -> bool:
-    return isinstance(v, numbers.Real) and not isinstance(v, bool)
 
 
 #: the value types of the scene's fields: what each accepts and how an error says it
 _ACCEPTS = {
     int: (lambda v: isinstance(v, numbers.Integral) and not isinstance(v, bool), "a whole number"),
-    float: (_is_number, "a number"),
+    float: (is_number, "a number"),
     bool: (lambda v: isinstance(v, bool), "true or false"),
     str: (lambda v: isinstance(v, str), "a string"),
-    tuple: (lambda v: isinstance(v, (tuple, list)) and all(map(_is_number, v)), "a list of numbers"),
+    tuple: (lambda v: isinstance(v, (tuple, list)) and all(map(is_number, v)), "a list of numbers"),
     dict: (lambda v: isinstance(v, dict), "a table (a [scene.material] section in a scene file)"),
 }
 
@@ -99,34 +95,56 @@ class DiamondScene:
         return hash(repr(self))
 
     def __post_init__(self):
-        def bad(name, allowed):
-            raise ValueError(f"{name}={getattr(self, name)!r} is not allowed; it must be {allowed}")
+        """Check every field (errors name it, its value and what is allowed), then complete the
+        scene: the defaults that depend on other fields are resolved and stored in the fields
+        themselves (the one place a frozen scene is written), so that the scene, and the
+        scene.toml written from it, say exactly what runs."""
+        self._check_fields()
+        for name, value in self._resolved().items():
+            object.__setattr__(self, name, value)
+        self.solver_options()  # validates the CFL number, h_factor and continuity
+        if self.material is not None:
+            self.build_material()  # validates the user's material before any particle is built
 
+    def _bad(self, name: str, allowed: str, value=None):
+        raise ValueError(f"{name}={getattr(self, name) if value is None else value!r} is not allowed; "
+                         f"it must be {allowed}")
+
+    def _check_fields(self) -> None:
+        """Each field's type, and the range of those that stand alone."""
         for name, (kind, optional) in field_types().items():
             accepts, allowed = _ACCEPTS[kind]
             value = getattr(self, name)
             if not (accepts(value) or (optional and value is None)):
-                bad(name, allowed)
+                self._bad(name, allowed)
         if self.dim not in (1, 2):
-            bad("dim", "1 or 2")
+            self._bad("dim", "1 or 2")
         for name in ("intensity_W_cm2", "t_end_ns", "length_um", "width_um", "depth_um", "R0_um"):
             if not (math.isfinite(getattr(self, name)) and getattr(self, name) > 0):
-                bad(name, "a finite number > 0")
-        if self.D_um is None:
-            object.__setattr__(self, "D_um", 0.05 if self.dim == 1 else 0.25)
-        size = self.length_um if self.dim == 1 else min(self.width_um, self.depth_um)
-        if not (math.isfinite(self.D_um) and 0 < self.D_um <= size / 20):
-            bad("D_um", f"> 0 and at most 1/20 of the sample ({size / 20:g} um)")
+                self._bad(name, "a finite number > 0")
         if not (math.isfinite(self.Y_GPa) and self.Y_GPa >= 0):
-            bad("Y_GPa", "a finite number >= 0")
+            self._bad("Y_GPa", "a finite number >= 0")
         if not (-1.0 < self.poisson < 0.5):
-            bad("poisson", "in (-1, 0.5)")
+            self._bad("poisson", "in (-1, 0.5)")
         if self.G_GPa is not None and not (math.isfinite(self.G_GPa) and self.G_GPa > 0):
-            bad("G_GPa", "a finite number > 0 (or unset, for the constant Poisson ratio)")
-        if self.eos not in EOS_CHOICES:
-            bad("eos", f"one of {', '.join(EOS_CHOICES)}")
+            self._bad("G_GPa", "a finite number > 0 (or unset, for the constant Poisson ratio)")
+        if self.eos not in mat_lib.DIAMOND_EOS:
+            self._bad("eos", f"one of {', '.join(mat_lib.DIAMOND_EOS)}")
         if self.interpolation not in ablator.METHODS:
-            bad("interpolation", f"one of {', '.join(ablator.METHODS)}")
+            self._bad("interpolation", f"one of {', '.join(ablator.METHODS)}")
+        if self.n_piston_rows < 3:
+            self._bad("n_piston_rows", ">= 3")
+
+    def _resolved(self) -> dict:
+        """The fields that depend on others, resolved and checked: D_um (default by dim, at most
+        1/20 of the sample), the output times inside the run (on the front sampling grid), the
+        gauges inside the sample, the profile table's absolute path."""
+        out = {}
+        D = self.D_um if self.D_um is not None else (0.05 if self.dim == 1 else 0.25)
+        size = self.length_um if self.dim == 1 else min(self.width_um, self.depth_um)
+        if not (math.isfinite(D) and 0 < D <= size / 20):
+            self._bad("D_um", f"> 0 and at most 1/20 of the sample ({size / 20:g} um)", D)
+        out["D_um"] = D
         unsampled = [t for t in self.output_times_ns if not (math.isfinite(t) and t > 0)]
         if unsampled:
             raise ValueError(f"output_times_ns={unsampled} are not allowed; output times must be > 0 and finite")
@@ -138,38 +156,23 @@ class DiamondScene:
         off_grid = [t for t in times if abs(t / SAMPLE_NS - round(t / SAMPLE_NS)) > 1e-6]
         if off_grid:
             raise ValueError(f"output_times_ns={off_grid} are not multiples of the {SAMPLE_NS} ns sampling of the fronts")
-        object.__setattr__(self, "output_times_ns", times)
+        out["output_times_ns"] = times
         if self.profiles is not None:
-            object.__setattr__(self, "profiles", str(Path(self.profiles).resolve()))
+            out["profiles"] = str(Path(self.profiles).resolve())
         extent = self.length_um if self.dim == 1 else self.depth_um
         for name in ("gauges_um", "lagrangian_gauges_um"):
             kept = tuple(float(y) for y in getattr(self, name) if 0 <= y <= extent)
             if len(kept) != len(getattr(self, name)) and getattr(self, name) != DiamondScene.__dataclass_fields__[name].default:
                 raise ValueError(f"{name}={getattr(self, name)} has positions outside the sample [0, {extent:g}] um")
-            object.__setattr__(self, name, kept)
-        self.solver_options()  # validates the CFL number, h_factor and continuity
-        if self.material is not None:
-            self.build_material()  # validates the user's material before any particle is built
-        if self.n_piston_rows < 3:
-            bad("n_piston_rows", ">= 3")
+            out[name] = kept
+        return out
 
     @staticmethod
     def from_toml(path) -> "DiamondScene":
         """A scene from the [scene] table of a TOML file; errors name the file, and unknown keys
         are refused with the nearest valid name."""
-        import tomllib
-
-        try:
-            with open(path, "rb") as fh:
-                data = tomllib.load(fh)
-        except OSError as err:
-            raise ValueError(f"{path}: the scene file cannot be read ({err.strerror})") from None
-        except tomllib.TOMLDecodeError as err:
-            raise ValueError(f"{path}: not a valid TOML file: {err}") from None
-        if set(data) != {"scene"} or not isinstance(data["scene"], dict):
-            raise ValueError(f"{path}: a scene file holds one [scene] table; found {sorted(data) or 'nothing'}")
-        opts = dict(data["scene"])
-        mat_lib.check_keys(f"{path}: [scene]", opts, [f.name for f in dataclasses.fields(DiamondScene)])
+        opts = io.read_scene_table(path)
+        check_keys(f"{path}: [scene]", opts, [f.name for f in dataclasses.fields(DiamondScene)])
         for key in ("output_times_ns", "gauges_um", "lagrangian_gauges_um"):
             if isinstance(opts.get(key), list):
                 opts[key] = tuple(opts[key])
@@ -182,7 +185,7 @@ class DiamondScene:
         """The sample's material: diamond with the scene's EoS and strength, or the user's."""
         if self.material is not None:
             return mat_lib.from_dict(self.material, "scene.material")
-        base = mat_lib.get("diamond" if self.eos == "linear_usup" else "diamond_gmg")
+        base = mat_lib.get(mat_lib.DIAMOND_EOS[self.eos])
         if self.Y_GPa == 0:
             return base.with_strength(None)
         st = Strength(Y_GPa=self.Y_GPa, G_GPa=self.G_GPa) if self.G_GPa else Strength(Y_GPa=self.Y_GPa,
@@ -193,9 +196,7 @@ class DiamondScene:
         return SolverOptions(cfl=self.cfl, h_factor=self.h_factor, continuity=self.continuity)
 
     def profile_table(self) -> ablator.ProfileTable:
-        from tishock.ablator_model import SHIPPED_TABLE
-
-        return ablator.load_profiles(self.profiles or SHIPPED_TABLE)
+        return io.load_profiles(self.profiles or ablator.SHIPPED_TABLE)
 
     def check_intensity(self, table: ablator.ProfileTable) -> None:
         """Refuse a peak intensity outside the table's range unless ``extrapolate`` is set (below

@@ -2,12 +2,19 @@
 
 The sample occupies 0 <= y < length along the shock axis (x in 1D, y in 2D); below it a layer of
 ``n_piston_rows`` particle rows of the same material moves at u_p. In 2D the slab is periodic along
-x with the given width, so a uniform piston gives the 1D problem.
+x with the given width, so a uniform piston gives the 1D problem. :func:`measure` runs it and
+measures the shock's speed and plateau state (against tishock.exact.piston_shock).
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from tishock import diagnostics as dg
+from tishock.checks import check as _check
 
 from tishock import materials as mat_lib
 from tishock.materials import Material, Strength
@@ -48,6 +55,35 @@ def setup(material: str | Material = "diamond", u_p_kms: float = 4.0, length_um:
                       periodic_x_um=width, name=f"piston_{dim}d")
 
 
-def _check(field: str, value, ok: bool, allowed: str) -> None:
-    if not ok:
-        raise ValueError(f"{field}={value!r} is not allowed; it must be {allowed}")
+@dataclass
+class PistonRun:
+    """What :func:`measure` measured: the front's positions (um) at the sample times (ns), its
+    speed, the plateau state behind it and the last profile."""
+
+    t_ns: np.ndarray
+    front_um: np.ndarray
+    speed_kms: float
+    plateau: dict | None  # u_kms, rho_gcc, P_GPa, e_MJkg between piston and front (None: no particle there yet)
+    profile: dg.Profile
+
+
+def measure(sim, u_p_kms: float, t_end_ns: float, n_samples: int = 10, x_window_um=None,
+            callback=None) -> PistonRun:
+    """Run a piston scene to t_end_ns, sampling the shock front (u = u_p/2) at n_samples times;
+    the speed is the slope over the second half of the samples, the plateau state the mean over
+    the middle 40 % between the piston face and the front. callback(sim) after each step."""
+    ts, ys = [], []
+    for k in range(1, n_samples + 1):
+        sim.run(t_end_ns * k / n_samples, callback=callback)
+        prof = dg.axis_profile(sim.fields(), x_window_um)
+        ts.append(sim.t_ns)
+        ys.append(dg.front_position(prof.y_um, prof.u_kms, 0.5 * u_p_kms))
+    half = n_samples // 2
+    speed, _ = dg.fit_speed(ts[half:], ys[half:])
+    y_piston = u_p_kms * sim.t_ns
+    lo = y_piston + 0.3 * (ys[-1] - y_piston)
+    hi = y_piston + 0.7 * (ys[-1] - y_piston)
+    in_window = (prof.y_um >= lo) & (prof.y_um <= hi)
+    plateau = None if not np.any(in_window) else {  # a run too short to have a plateau has none
+        q: dg.window_mean(prof.y_um, getattr(prof, q), lo, hi) for q in ("u_kms", "rho_gcc", "P_GPa", "e_MJkg")}
+    return PistonRun(np.array(ts), np.array(ys), speed, plateau, prof)

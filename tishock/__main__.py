@@ -2,6 +2,6 @@
 
 import sys
 
-from tishock.cli import main
+from tishock.commands.cli import main
 
 sys.exit(main())

@@ -5,48 +5,16 @@ ablator-diamond interface velocity v_P(t) computed by 1D radiation hydrodynamics
 of peak intensities I, interpolates it to v_P(t, I), and maps it across the laser spot with
 v_P(x, t) = v_P(t, I(x)). This module holds those steps:
 
-- :class:`ProfileTable` -- the profiles v_P(t) for a set of intensities; :func:`load_profiles`,
-  :func:`save_profiles` read and write them (CSV or NPZ, chosen by the file's suffix).
+- :class:`ProfileTable` -- the profiles v_P(t) for a set of intensities (read and written by
+  :func:`tishock.io.load_profiles` and :func:`tishock.io.save_profiles`, CSV or NPZ).
 - :func:`interface_velocity_kms` -- v_P(t, I), methods ``"plain"`` and ``"arrival"``.
 - :func:`spot_intensity`, :func:`piston_velocity_map` -- I(x) and v_P(x, t).
 - :func:`lindl_pressure_GPa` -- the ablation pressure scaling law.
-- :func:`plot_profiles`, :func:`plot_spot_map`, :func:`plot_ring_comparison` -- pictures, and
-  ``python -m tishock.ablator plot TABLE OUT_DIR [--I0 6e12] [--method arrival]``.
+- :func:`ring_metrics` -- how the two interpolation methods load the spot's edge (pictures of all
+  of it: :mod:`tishock.render`, ``tishock ablator plot TABLE OUT_DIR``).
 
 Units: t in ns from the start of the laser pulse, v in km/s, x in um, intensity in W/cm^2.
 (km/s x ns = um, so the time integral of v_P is the interface displacement in um.)
-
-CSV format
-----------
-Long format, one row per sample, header ``intensity_W_cm2,t_ns,v_kms``. The rows of one profile
-are contiguous and in increasing time; each profile has its own time grid (any number of samples,
-at least 2). Lines starting with ``#`` are comments, kept in order as the table's metadata (write
-the generator's inputs there); blank lines are skipped. Example::
-
-    # MULTI, 25 um CH (SESAME 7590) on diamond (SESAME 7830), 5 ns square pulse, 0.51 um
-    intensity_W_cm2,t_ns,v_kms
-    1e12,0.0,0.0
-    1e12,3.0,0.0
-    1e12,3.1,3.2
-    6e12,0.0,0.0
-    6e12,2.0,0.0
-    6e12,2.05,5.6
-
-From a MULTI/HYADES/HELIOS run with arrays ``t``, ``v`` at intensity ``I``, one line appends a
-profile: ``np.savetxt(f, np.column_stack([np.full_like(t, I), t, v]), delimiter=",")``.
-
-NPZ format
-----------
-Arrays ``intensity_W_cm2`` (n,), ``t_ns`` (n, m) or (m,) (a grid shared by all profiles),
-``v_kms`` (n, m); optional ``metadata`` (k,) strings and ``n_samples`` (n,) integers: where the
-profiles have different lengths, profile i uses the first ``n_samples[i]`` columns and the rest
-is padding (NaN, ignored). :func:`save_profiles` writes ``n_samples`` only when it is needed.
-
-Validation (before anything else, :class:`ValueError` naming the file, the field, the offending
-value and its row, and what is allowed): the file exists (an NPZ file is a zip archive, as
-``numpy.savez`` writes it); at least two intensities, each finite and > 0 and all
-distinct; in each profile t_ns and v_kms of the same length (>= 2 samples), every value finite,
-t_ns strictly increasing.
 
 Interpolation between intensities
 ---------------------------------
@@ -82,21 +50,19 @@ law. The arrival at higher I would be earlier; that is not extrapolated.
 
 from __future__ import annotations
 
-import argparse
-import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-CSV_FIELDS = ("intensity_W_cm2", "t_ns", "v_kms")
 METHODS = ("plain", "arrival")
 ARRIVAL_FRACTION = 0.05
-SUFFIXES = (".csv", ".npz")
+#: tishock's own ablator profiles (made by ``tishock ablator generate``)
+SHIPPED_TABLE = Path(__file__).resolve().parent / "data" / "ablator_profiles.csv"
 SLAB_HALF_WIDTH_UM = 315.0  # the paper's 2D slab is 630 um along x
 
 
-def _num(x) -> str:
+def num_text(x) -> str:
     """A number for a message: the shortest text that reads back to the same float."""
     x = float(x)
     return repr(x) if x == 0 or 1e-4 <= abs(x) < 1e9 else np.format_float_scientific(x, unique=True, trim="-")
@@ -109,29 +75,29 @@ def _array_location(k: int, j: int | None) -> str:
     return f"profile index {k}" if j is None else f"profile index {k}, sample {j}"
 
 
-def _validate_profiles(source: str, I_W_cm2, t_ns, v_kms, where=_array_location) -> None:
+def validate_profiles(source: str, I_W_cm2, t_ns, v_kms, where=_array_location) -> None:
     """Raise ValueError on the first rule broken; ``where(k, j)`` names profile k / its sample j."""
     n = len(I_W_cm2)
     if n < 2:
         raise ValueError(f"{source}: field intensity_W_cm2: {n} profile(s) "
-                         f"({', '.join(_num(i) for i in I_W_cm2)}); at least two intensities are needed")
+                         f"({', '.join(num_text(i) for i in I_W_cm2)}); at least two intensities are needed")
     if len(t_ns) != n or len(v_kms) != n:
         raise ValueError(f"{source}: fields intensity_W_cm2/t_ns/v_kms: {n} intensities, "
                          f"{len(t_ns)} t_ns profiles, {len(v_kms)} v_kms profiles; "
                          "one profile per intensity is needed")
     for k, I in enumerate(I_W_cm2):
         if not (np.isfinite(I) and I > 0):
-            raise ValueError(f"{source}: field intensity_W_cm2 at {where(k, None)}: value {_num(I)}; "
+            raise ValueError(f"{source}: field intensity_W_cm2 at {where(k, None)}: value {num_text(I)}; "
                              "intensities must be finite and > 0 W/cm^2")
     first_at = {}
     for k, I in enumerate(I_W_cm2):
         if float(I) in first_at:
-            raise ValueError(f"{source}: field intensity_W_cm2: value {_num(I)} appears twice "
+            raise ValueError(f"{source}: field intensity_W_cm2: value {num_text(I)} appears twice "
                              f"({where(first_at[float(I)], None)} and {where(k, None)}); "
                              "intensities must be distinct")
         first_at[float(I)] = k
     for k, (I, t, v) in enumerate(zip(I_W_cm2, t_ns, v_kms)):
-        _validate_profile(source, _num(I), np.asarray(t), np.asarray(v), lambda j: where(k, j))
+        _validate_profile(source, num_text(I), np.asarray(t), np.asarray(v), lambda j: where(k, j))
 
 
 def _validate_profile(source: str, I_text: str, t, v, where) -> None:
@@ -144,13 +110,13 @@ def _validate_profile(source: str, I_text: str, t, v, where) -> None:
     for name, a in (("t_ns", t), ("v_kms", v)):
         bad = np.flatnonzero(~np.isfinite(a))
         if bad.size:
-            raise ValueError(f"{label}: field {name} at {where(bad[0])}: value {_num(a[bad[0]])}; "
+            raise ValueError(f"{label}: field {name} at {where(bad[0])}: value {num_text(a[bad[0]])}; "
                              "every value must be finite")
     bad = np.flatnonzero(np.diff(t) <= 0)
     if bad.size:
         j = bad[0] + 1
-        raise ValueError(f"{label}: field t_ns at {where(j)}: t_ns={_num(t[j])} after "
-                         f"t_ns={_num(t[j - 1])}; t_ns must be strictly increasing in each profile")
+        raise ValueError(f"{label}: field t_ns at {where(j)}: t_ns={num_text(t[j])} after "
+                         f"t_ns={num_text(t[j - 1])}; t_ns must be strictly increasing in each profile")
 
 
 def _rows(values) -> tuple:
@@ -189,7 +155,7 @@ class ProfileTable:
         t, v = _rows(self.t_ns), _rows(self.v_kms)
         if len(t) == 1 and len(v) > 1:  # one grid shared by all profiles
             t = t * len(v)
-        _validate_profiles(self.source, I, t, v)
+        validate_profiles(self.source, I, t, v)
         order = np.argsort(I)
         object.__setattr__(self, "I_W_cm2", _frozen(I[order]))
         object.__setattr__(self, "t_ns", tuple(_frozen(t[k]) for k in order))
@@ -212,149 +178,7 @@ class ProfileTable:
 # ----------------------------------------------------------------------------------------- CSV
 
 
-def _csv_location(first_lines: list[int], lines: list[list[int]]):
-    def where(k, j):
-        return f"CSV line {first_lines[k]}" if j is None else f"CSV line {lines[k][j]}"
-    return where
-
-
-def _parse_csv_row(source: str, lineno: int, text: str) -> tuple[float, float, float]:
-    fields = [f.strip() for f in text.split(",")]
-    if len(fields) != len(CSV_FIELDS):
-        raise ValueError(f"{source}: CSV line {lineno}: {len(fields)} field(s) in {text!r}; each row "
-                         f"needs {len(CSV_FIELDS)}: {','.join(CSV_FIELDS)} (t_ns and v_kms the same length)")
-    values = []
-    for name, f in zip(CSV_FIELDS, fields):
-        try:
-            values.append(float(f))
-        except ValueError:
-            raise ValueError(f"{source}: CSV line {lineno}: field {name}: value {f!r} is not a number") from None
-    return tuple(values)
-
-
-def read_csv(path) -> ProfileTable:
-    """Read the long-format CSV described in the module docstring."""
-    source = str(path)
-    metadata, header_seen = [], False
-    profiles: dict[float, list] = {}  # intensity -> [first line, [lines], [t], [v]]
-    last_I = None
-    for lineno, raw in enumerate(Path(path).read_text().splitlines(), start=1):
-        text = raw.strip()
-        if not text:
-            continue
-        if text.startswith("#"):
-            metadata.append(text[1:].strip())
-            continue
-        if not header_seen:
-            if tuple(f.strip() for f in text.split(",")) != CSV_FIELDS:
-                raise ValueError(f"{source}: CSV line {lineno}: header {text!r}; "
-                                 f"the header must be {','.join(CSV_FIELDS)}")
-            header_seen = True
-            continue
-        I, t, v = _parse_csv_row(source, lineno, text)
-        if I != last_I and I in profiles:
-            raise ValueError(f"{source}: field intensity_W_cm2 at CSV line {lineno}: value {_num(I)} "
-                             f"appears twice (rows from CSV line {profiles[I][0]} and again here); "
-                             "intensities must be distinct and each profile's rows contiguous")
-        entry = profiles.setdefault(I, [lineno, [], [], []])
-        entry[1].append(lineno)
-        entry[2].append(t)
-        entry[3].append(v)
-        last_I = I
-    if not header_seen:
-        raise ValueError(f"{source}: no header line; the header must be {','.join(CSV_FIELDS)}")
-    entries = list(profiles.values())
-    I = np.array(list(profiles), dtype=float)
-    t = [np.array(e[2]) for e in entries]
-    v = [np.array(e[3]) for e in entries]
-    _validate_profiles(source, I, t, v, _csv_location([e[0] for e in entries], [e[1] for e in entries]))
-    return ProfileTable(I, t, v, tuple(metadata), source)
-
-
-def write_csv(table: ProfileTable, path) -> None:
-    """Write ``table`` as long-format CSV, metadata first as ``#`` lines; numbers read back exactly."""
-    lines = [f"# {m}" for m in table.metadata] + [",".join(CSV_FIELDS)]
-    for I, t, v in zip(table.I_W_cm2, table.t_ns, table.v_kms):
-        lines += [f"{float(I)!r},{float(ti)!r},{float(vi)!r}" for ti, vi in zip(t, v)]
-    Path(path).write_text("\n".join(lines) + "\n")
-
-
 # ----------------------------------------------------------------------------------------- NPZ
-
-
-def _npz_rows(source: str, data, n: int) -> tuple[tuple, tuple]:
-    """The per-profile (t, v) arrays of an NPZ file, shapes checked, padding cut by n_samples."""
-    t, v = np.asarray(data["t_ns"], dtype=float), np.asarray(data["v_kms"], dtype=float)
-    if v.ndim != 2 or v.shape[0] != n:
-        raise ValueError(f"{source}: field v_kms has shape {v.shape}; it must be (n, m) with "
-                         f"n = {n}, the length of intensity_W_cm2")
-    if t.shape not in ((v.shape[1],), v.shape):
-        raise ValueError(f"{source}: field t_ns has shape {t.shape}; it must be {v.shape} or "
-                         f"({v.shape[1]},) to match v_kms {v.shape}")
-    t = np.broadcast_to(t, v.shape)
-    counts = np.asarray(data["n_samples"]) if "n_samples" in data else np.full(n, v.shape[1])
-    if counts.shape != (n,) or not np.all((counts >= 0) & (counts <= v.shape[1])):
-        raise ValueError(f"{source}: field n_samples: {counts.tolist()}; it must hold {n} counts "
-                         f"between 0 and {v.shape[1]}")
-    return (tuple(t[k, :c] for k, c in enumerate(counts)), tuple(v[k, :c] for k, c in enumerate(counts)))
-
-
-def read_npz(path) -> ProfileTable:
-    """Read the NPZ format described in the module docstring."""
-    source = str(path)
-    if not zipfile.is_zipfile(path):
-        raise ValueError(f"{source}: not an NPZ archive; it must be a zip of the arrays {', '.join(CSV_FIELDS)} "
-                         "(numpy.savez)")
-    with np.load(path, allow_pickle=False) as data:
-        missing = [k for k in CSV_FIELDS if k not in data]
-        if missing:
-            raise ValueError(f"{source}: field(s) {missing} missing; the file holds {sorted(data)} and "
-                             f"needs {list(CSV_FIELDS)}")
-        I = np.atleast_1d(np.asarray(data["intensity_W_cm2"], dtype=float))
-        if I.ndim != 1:
-            raise ValueError(f"{source}: field intensity_W_cm2 has shape {I.shape}; it must be 1-D")
-        t, v = _npz_rows(source, data, len(I))
-        metadata = tuple(str(m) for m in data["metadata"]) if "metadata" in data else ()
-    _validate_profiles(source, I, t, v, lambda k, j: f"row {k}" if j is None else f"row {k}, column {j}")
-    return ProfileTable(I, t, v, metadata, source)
-
-
-def write_npz(table: ProfileTable, path) -> None:
-    """Write ``table`` as NPZ: a shared (m,) t_ns grid where possible, else (n, m) NaN-padded."""
-    arrays = {"intensity_W_cm2": np.asarray(table.I_W_cm2),
-              "metadata": np.array(table.metadata, dtype=str)}
-    if table.shared_grid():
-        arrays["t_ns"] = np.asarray(table.t_ns[0])
-        arrays["v_kms"] = np.stack(table.v_kms)
-    else:
-        counts = np.array([len(t) for t in table.t_ns])
-        t = np.full((len(counts), counts.max()), np.nan)
-        v = np.full_like(t, np.nan)
-        for k, c in enumerate(counts):
-            t[k, :c], v[k, :c] = table.t_ns[k], table.v_kms[k]
-        arrays.update(t_ns=t, v_kms=v, n_samples=counts)
-    with open(path, "wb") as f:  # a file object: np.savez would append .npz to other names
-        np.savez(f, **arrays)
-
-
-def _suffix(path) -> str:
-    suffix = Path(path).suffix.lower()
-    if suffix not in SUFFIXES:
-        raise ValueError(f"{path}: unknown suffix {suffix!r}; allowed: {', '.join(SUFFIXES)}")
-    return suffix
-
-
-def load_profiles(path) -> ProfileTable:
-    """Read a profile table from ``.csv`` or ``.npz`` (chosen by the suffix)."""
-    suffix = _suffix(path)
-    if not Path(path).is_file():
-        raise ValueError(f"{path}: no such file; give a profile table ({', '.join(SUFFIXES)})")
-    return read_csv(path) if suffix == ".csv" else read_npz(path)
-
-
-def save_profiles(table: ProfileTable, path) -> None:
-    """Write a profile table to ``.csv`` or ``.npz`` (chosen by the suffix)."""
-    (write_csv if _suffix(path) == ".csv" else write_npz)(table, path)
 
 
 # ------------------------------------------------------------------------------- interpolation
@@ -366,7 +190,7 @@ def arrival_time_ns(t_ns, v_kms, fraction: float = ARRIVAL_FRACTION) -> float:
     if not 0 < fraction < 1:
         raise ValueError(f"fraction={fraction!r}; the arrival threshold must be in (0, 1) of max(v)")
     if not v.max() > 0:
-        raise ValueError(f"max(v_kms)={_num(v.max())}: a profile without positive velocity has no "
+        raise ValueError(f"max(v_kms)={num_text(v.max())}: a profile without positive velocity has no "
                          "arrival; use method='plain'")
     threshold = fraction * v.max()
     j = int(np.argmax(v >= threshold))
@@ -387,12 +211,12 @@ def _check_query(table: ProfileTable, t, I, method: str, extrapolate: bool) -> N
     if method not in METHODS:
         raise ValueError(f"method={method!r}; allowed: {', '.join(METHODS)}")
     if not np.all(np.isfinite(t)):
-        raise ValueError(f"t_ns={_num(t[~np.isfinite(t)][0])}; times must be finite")
+        raise ValueError(f"t_ns={num_text(t[~np.isfinite(t)][0])}; times must be finite")
     if not np.all(I >= 0):  # also catches NaN
-        raise ValueError(f"I_W_cm2={_num(I[~(I >= 0)][0])}; intensities must be finite and >= 0")
+        raise ValueError(f"I_W_cm2={num_text(I[~(I >= 0)][0])}; intensities must be finite and >= 0")
     lo, hi = table.I_range_W_cm2
     if not extrapolate and np.any(I > hi):
-        raise ValueError(f"I_W_cm2={_num(I.max())} is above the table's range [{_num(lo)}, {_num(hi)}] "
+        raise ValueError(f"I_W_cm2={num_text(I.max())} is above the table's range [{num_text(lo)}, {num_text(hi)}] "
                          f"W/cm^2 ({table.source}); pass extrapolate=True to scale the top profile "
                          "by sqrt(P_Lindl(I) / P_Lindl(I_max))")
 
@@ -467,11 +291,11 @@ def lindl_pressure_GPa(I_W_cm2, wavelength_um: float = 0.51, A_over_2Z: float = 
 # ------------------------------------------------------------------------------ ring diagnostic
 
 
-def _default_t_ns(table: ProfileTable) -> np.ndarray:
+def default_t_ns(table: ProfileTable) -> np.ndarray:
     return np.linspace(*table.t_span_ns, 1201)
 
 
-def _default_x_um() -> np.ndarray:
+def default_x_um() -> np.ndarray:
     return np.linspace(-SLAB_HALF_WIDTH_UM, SLAB_HALF_WIDTH_UM, 631)
 
 
@@ -500,8 +324,8 @@ def ring_metrics(table: ProfileTable, I0, method: str, x_um=None, t_ns=None,
     displacements. arrival_ns(x), rise_ns(x): the 5 % arrival and the 10-90 % rise time of v(t) at
     each x; max_rise_ns and where it is (a shock split in two blurred steps rises slowly).
     """
-    x = _default_x_um() if x_um is None else np.asarray(x_um, dtype=float)
-    t = _default_t_ns(table) if t_ns is None else np.asarray(t_ns, dtype=float)
+    x = default_x_um() if x_um is None else np.asarray(x_um, dtype=float)
+    t = default_t_ns(table) if t_ns is None else np.asarray(t_ns, dtype=float)
     v = piston_velocity_map(table, x, t, I0, method, R0_um)
     centre = int(np.argmin(np.abs(x)))
     end = np.flatnonzero(v[centre] >= ARRIVAL_FRACTION * v[centre].max())[-1]
@@ -521,105 +345,3 @@ def ring_metrics(table: ProfileTable, I0, method: str, x_um=None, t_ns=None,
 
 
 # -------------------------------------------------------------------------------------- pictures
-
-
-def _figure(nrows: int, ncols: int, size):
-    from matplotlib.figure import Figure  # the Agg canvas, no pyplot state, no display needed
-
-    fig = Figure(figsize=size, layout="constrained")
-    return fig, fig.subplots(nrows, ncols, squeeze=False)
-
-
-def _map(fig, ax, x, y, v, xlabel, ylabel, title):
-    mesh = ax.pcolormesh(x, y, v, shading="auto", cmap="inferno")
-    fig.colorbar(mesh, ax=ax, label="v_P, km/s")
-    ax.set(xlabel=xlabel, ylabel=ylabel, title=title)
-
-
-def plot_profiles(table: ProfileTable, path, method: str = "arrival", t_ns=None) -> None:
-    """(a) the table's v_P(t) for each intensity; (b) the interpolated v_P(t, I), 0 <= I <= I_max."""
-    t = _default_t_ns(table) if t_ns is None else np.asarray(t_ns, dtype=float)
-    I = np.linspace(0.0, table.I_range_W_cm2[1], 256)
-    fig, ax = _figure(1, 2, (12, 4.5))
-    for I_k, t_k, v_k in zip(table.I_W_cm2, table.t_ns, table.v_kms):
-        ax[0, 0].plot(t_k, v_k, label=f"{I_k:.3g}")
-    ax[0, 0].set(xlabel="t, ns", ylabel="v_P, km/s", title="(a) table profiles v_P(t)")
-    ax[0, 0].legend(title="I, W/cm^2", fontsize="small")
-    v = interface_velocity_kms(table, t[None, :], I[:, None], method)
-    _map(fig, ax[0, 1], t, I, v, "t, ns", "I, W/cm^2", f"(b) v_P(t, I), {method}")
-    fig.savefig(path, dpi=110)
-
-
-def plot_spot_map(table: ProfileTable, I0, path, method: str = "arrival", x_um=None, t_ns=None,
-                  R0_um: float = 125.0) -> None:
-    """The piston map v_P(x, t) across the spot for peak intensity I0 (W/cm^2)."""
-    x = _default_x_um() if x_um is None else np.asarray(x_um, dtype=float)
-    t = _default_t_ns(table) if t_ns is None else np.asarray(t_ns, dtype=float)
-    fig, ax = _figure(1, 1, (7, 4.5))
-    v = piston_velocity_map(table, x, t, I0, method, R0_um)
-    _map(fig, ax[0, 0], x, t, v.T, "x, um", "t, ns", f"v_P(x, t), I0 = {I0:.3g} W/cm^2, {method}")
-    fig.savefig(path, dpi=110)
-
-
-def plot_ring_comparison(table: ProfileTable, I0, path, x_um=None, t_ns=None,
-                         R0_um: float = 125.0) -> dict:
-    """Plain vs arrival-aligned at the spot edge: maps, v(t) at centre and ring, late load vs x.
-
-    Returns {method: :func:`ring_metrics`} (``late_um`` arrays included).
-    """
-    x = _default_x_um() if x_um is None else np.asarray(x_um, dtype=float)
-    t = _default_t_ns(table) if t_ns is None else np.asarray(t_ns, dtype=float)
-    metrics = {m: ring_metrics(table, I0, m, x, t, R0_um) for m in METHODS}
-    fig, ax = _figure(2, 2, (12, 8))
-    for col, m in enumerate(METHODS):
-        v = piston_velocity_map(table, x, t, I0, m, R0_um)
-        _map(fig, ax[0, col], x, t, v.T, "x, um", "t, ns", f"v_P(x, t), {m}")
-        ax[0, col].axhline(metrics[m]["t_release_ns"], color="c", ls="--", lw=0.8)
-        ring = int(np.argmin(np.abs(x - metrics[m]["x_ring_um"])))
-        centre = int(np.argmin(np.abs(x)))
-        ls = "-" if m == "arrival" else "--"
-        ax[1, 0].plot(t, v[centre], ls, label=f"centre, {m}")
-        ax[1, 0].plot(t, v[ring], ls, label=f"x = {x[ring]:.0f} um, {m}")
-        ax[1, 1].plot(x, metrics[m]["late_um"], ls, label=m)
-    ax[1, 0].set(xlabel="t, ns", ylabel="v_P, km/s", title="centre and ring")
-    ax[1, 1].set(xlabel="x, um", ylabel="int v dt after the centre's release, um",
-                 title="late load across the spot")
-    for a in ax[1]:
-        a.legend(fontsize="small")
-    fig.savefig(path, dpi=110)
-    return metrics
-
-
-# ------------------------------------------------------------------------------------------ CLI
-
-
-def _format_metrics(m: dict) -> str:
-    return (f"{m['method']:>7}: centre releases at {m['t_release_ns']:.2f} ns; ring at x = "
-            f"{m['x_ring_um']:.0f} um (I = {m['I_ring_W_cm2']:.3g}): late displacement "
-            f"{m['late_ring_um']:.3f} um vs {m['late_centre_um']:.3f} at the centre "
-            f"({100 * m['ring_over_centre_total']:.1f} % of the centre's total "
-            f"{m['total_centre_um']:.2f} um); slowest 10-90 % rise {m['max_rise_ns']:.3f} ns at "
-            f"x = {m['x_max_rise_um']:.0f} um (I = {m['I_max_rise_W_cm2']:.3g})")
-
-
-def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m tishock.ablator", description=__doc__.splitlines()[0])
-    sub = parser.add_subparsers(dest="command", required=True)
-    plot = sub.add_parser("plot", help="write profiles.png, spot_map.png, ring_comparison.png")
-    plot.add_argument("table", help="profile table, .csv or .npz")
-    plot.add_argument("out_dir")
-    plot.add_argument("--I0", type=float, default=6e12, help="peak intensity, W/cm^2 (default 6e12)")
-    plot.add_argument("--method", choices=METHODS, default="arrival")
-    args = parser.parse_args(argv)
-    table = load_profiles(args.table)
-    out = Path(args.out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    plot_profiles(table, out / "profiles.png", args.method)
-    plot_spot_map(table, args.I0, out / "spot_map.png", args.method)
-    for m in plot_ring_comparison(table, args.I0, out / "ring_comparison.png").values():
-        print(_format_metrics(m))
-    return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

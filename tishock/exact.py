@@ -9,6 +9,7 @@ ideal gas).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -291,3 +292,52 @@ def elastic_plastic_piston(material, u_p: float) -> ElasticPlasticPiston:
     if plastic.V_kms >= pre.V_kms:  # overdriven: one plastic shock from rest
         return ElasticPlasticPiston(None, solve_plastic(rho0, e0, 0.0, 0.0))
     return ElasticPlasticPiston(pre, plastic)
+
+
+def hugoniot_at_density(eos, rho: float, rho0: float | None = None, e0: float | None = None):
+    """Rankine-Hugoniot state from (rho0, e0) at rest, at a given density rho > rho0.
+
+    Solves P = P_eos(rho, e0 + (P + P0)(1/rho0 - 1/rho)/2) for P by bisection. Returns an
+    :class:`ShockState` (u = sqrt((P - P0)(1/rho0 - 1/rho)), Us = u rho/(rho - rho0)).
+    """
+    rho0 = eos.rho_ref if rho0 is None else rho0
+    e0 = eos.e_ref if e0 is None else e0
+    if not rho > rho0:
+        raise ValueError(f"rho={rho!r} is not allowed; a compressive Hugoniot state needs rho > rho0={rho0!r}")
+    P0 = float(eos.pressure(rho0, e0))
+    dv = 1.0 / rho0 - 1.0 / rho
+
+    def f(P):
+        return float(eos.pressure(rho, e0 + 0.5 * (P + P0) * dv)) - P
+
+    lo, hi = P0, P0 + 10.0
+    if f(lo) < 0:
+        raise ValueError(f"no compressive Hugoniot state at rho={rho}")
+    while f(hi) > 0:
+        hi = P0 + 2.0 * (hi - P0)
+        if hi > 1e7:
+            raise ValueError(f"no Hugoniot state at rho={rho} (the Rayleigh line never meets the EoS)")
+    P = bisect(f, lo, hi, tol=1e-15)
+    u = math.sqrt(max(P - P0, 0.0) * dv)
+    Us = u * rho / (rho - rho0)
+    return ShockState(Us_kms=Us, u_kms=u, rho_gcc=rho, P_GPa=P, e_MJkg=e0 + 0.5 * (P + P0) * dv)
+
+
+def isentrope(eos, rho0: float, e0: float, rhos) -> np.ndarray:
+    """e along the isentrope de/drho = P/rho^2 through (rho0, e0), at the densities rhos (RK4)."""
+    rhos = np.asarray(rhos, dtype=np.float64)
+    out = np.empty_like(rhos)
+    for k, r1 in enumerate(rhos):
+        nstep = max(8, int(abs(r1 - rho0) / (1e-3 * rho0)) + 1)
+        h = (r1 - rho0) / nstep
+        r, e = rho0, e0
+        g = lambda rr, ee: float(eos.pressure(rr, ee)) / (rr * rr)  # noqa: E731
+        for _ in range(nstep):
+            k1 = g(r, e)
+            k2 = g(r + h / 2, e + h / 2 * k1)
+            k3 = g(r + h / 2, e + h / 2 * k2)
+            k4 = g(r + h, e + h * k3)
+            e += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+            r += h
+        out[k] = e
+    return out

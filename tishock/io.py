@@ -1,19 +1,58 @@
-"""Run-folder output: ParaView frames (VTU + PVD through meshio), JSON files, all written atomically.
+"""Every file format of tishock, each read and written here and nowhere else; all writes are
+atomic.
 
 Every file is written under a temporary name in its own folder, flushed to disk and renamed over
 the final name (``os.replace``), so a crash leaves either the previous good file or the new one,
 never a truncated file in its place.
 
-Frame layout (DESIGN.md, output contract)::
+Run folder (DESIGN.md, output contract)::
 
     RUN/frames/frame_NNNN.vtu   one per output time: particles as vertex cells, point data with units
     RUN/frames.pvd              ParaView collection listing every frame with its time (ns)
+    RUN/fronts.csv              t_ns,y_elastic_um,y_plastic_um (empty: no such front then)
+    RUN/gauges.csv              t_ns,kind,y0_um,u_kms,rho_gcc,P_GPa,sigma_yy_GPa
+    RUN/summary.json            wave states and speeds, books (tishock.run.summarize)
     RUN/manifest.json           version, arch, precision, threads, particles, steps, speed, memory
+    RUN/scene.toml              the resolved scene ([scene] table), from which it is set up again
+
+Profile tables, CSV
+-------------------
+Long format, one row per sample, header ``intensity_W_cm2,t_ns,v_kms``. The rows of one profile
+are contiguous and in increasing time; each profile has its own time grid (any number of samples,
+at least 2). Lines starting with ``#`` are comments, kept in order as the table's metadata (write
+the generator's inputs there); blank lines are skipped. Example::
+
+    # MULTI, 25 um CH (SESAME 7590) on diamond (SESAME 7830), 5 ns square pulse, 0.51 um
+    intensity_W_cm2,t_ns,v_kms
+    1e12,0.0,0.0
+    1e12,3.0,0.0
+    1e12,3.1,3.2
+    6e12,0.0,0.0
+    6e12,2.0,0.0
+    6e12,2.05,5.6
+
+From a MULTI/HYADES/HELIOS run with arrays ``t``, ``v`` at intensity ``I``, one line appends a
+profile: ``np.savetxt(f, np.column_stack([np.full_like(t, I), t, v]), delimiter=",")``.
+
+Profile tables, NPZ
+-------------------
+Arrays ``intensity_W_cm2`` (n,), ``t_ns`` (n, m) or (m,) (a grid shared by all profiles),
+``v_kms`` (n, m); optional ``metadata`` (k,) strings and ``n_samples`` (n,) integers: where the
+profiles have different lengths, profile i uses the first ``n_samples[i]`` columns and the rest
+is padding (NaN, ignored). :func:`save_profiles` writes ``n_samples`` only when it is needed.
+
+Validation (before anything else, :class:`ValueError` naming the file, the field, the offending
+value and its row, and what is allowed): the file exists (an NPZ file is a zip archive, as
+``numpy.savez`` writes it); at least two intensities, each finite and > 0 and all
+distinct; in each profile t_ns and v_kms of the same length (>= 2 samples), every value finite,
+t_ns strictly increasing.
 """
 
 from __future__ import annotations
 
 import contextlib
+import csv
+import dataclasses
 import json
 import math
 import os
@@ -21,12 +60,14 @@ import re
 import resource
 import secrets
 import xml.etree.ElementTree as ET
+import zipfile
 from pathlib import Path
 
 import meshio
 import numpy as np
 
 import tishock
+from tishock.ablator import ProfileTable, num_text, validate_profiles
 from tishock.kernels.strength import von_mises_plane, von_mises_uniaxial
 
 #: The keys of :meth:`Simulation.fields` a frame needs (``S`` is optional: hydro runs have none).
@@ -284,3 +325,275 @@ def read_frame(path) -> tuple[np.ndarray, dict[str, np.ndarray]]:
     """(points (n, 3) um, point data by name) of a frame file."""
     mesh = meshio.read(path)
     return mesh.points, dict(mesh.point_data)
+
+
+CSV_FIELDS = ("intensity_W_cm2", "t_ns", "v_kms")
+
+
+SUFFIXES = (".csv", ".npz")
+
+
+def _csv_location(first_lines: list[int], lines: list[list[int]]):
+    def where(k, j):
+        return f"CSV line {first_lines[k]}" if j is None else f"CSV line {lines[k][j]}"
+    return where
+
+
+def _parse_csv_row(source: str, lineno: int, text: str) -> tuple[float, float, float]:
+    fields = [f.strip() for f in text.split(",")]
+    if len(fields) != len(CSV_FIELDS):
+        raise ValueError(f"{source}: CSV line {lineno}: {len(fields)} field(s) in {text!r}; each row "
+                         f"needs {len(CSV_FIELDS)}: {','.join(CSV_FIELDS)} (t_ns and v_kms the same length)")
+    values = []
+    for name, f in zip(CSV_FIELDS, fields):
+        try:
+            values.append(float(f))
+        except ValueError:
+            raise ValueError(f"{source}: CSV line {lineno}: field {name}: value {f!r} is not a number") from None
+    return tuple(values)
+
+
+def read_profiles_csv(path) -> ProfileTable:
+    """Read the long-format CSV described in the module docstring."""
+    source = str(path)
+    metadata, header_seen = [], False
+    profiles: dict[float, list] = {}  # intensity -> [first line, [lines], [t], [v]]
+    last_I = None
+    for lineno, raw in enumerate(Path(path).read_text().splitlines(), start=1):
+        text = raw.strip()
+        if not text:
+            continue
+        if text.startswith("#"):
+            metadata.append(text[1:].strip())
+            continue
+        if not header_seen:
+            if tuple(f.strip() for f in text.split(",")) != CSV_FIELDS:
+                raise ValueError(f"{source}: CSV line {lineno}: header {text!r}; "
+                                 f"the header must be {','.join(CSV_FIELDS)}")
+            header_seen = True
+            continue
+        I, t, v = _parse_csv_row(source, lineno, text)
+        if I != last_I and I in profiles:
+            raise ValueError(f"{source}: field intensity_W_cm2 at CSV line {lineno}: value {num_text(I)} "
+                             f"appears twice (rows from CSV line {profiles[I][0]} and again here); "
+                             "intensities must be distinct and each profile's rows contiguous")
+        entry = profiles.setdefault(I, [lineno, [], [], []])
+        entry[1].append(lineno)
+        entry[2].append(t)
+        entry[3].append(v)
+        last_I = I
+    if not header_seen:
+        raise ValueError(f"{source}: no header line; the header must be {','.join(CSV_FIELDS)}")
+    entries = list(profiles.values())
+    I = np.array(list(profiles), dtype=float)
+    t = [np.array(e[2]) for e in entries]
+    v = [np.array(e[3]) for e in entries]
+    validate_profiles(source, I, t, v, _csv_location([e[0] for e in entries], [e[1] for e in entries]))
+    return ProfileTable(I, t, v, tuple(metadata), source)
+
+
+def write_profiles_csv(table: ProfileTable, path) -> None:
+    """Write ``table`` as long-format CSV, metadata first as ``#`` lines; numbers read back exactly."""
+    lines = [f"# {m}" for m in table.metadata] + [",".join(CSV_FIELDS)]
+    for I, t, v in zip(table.I_W_cm2, table.t_ns, table.v_kms):
+        lines += [f"{float(I)!r},{float(ti)!r},{float(vi)!r}" for ti, vi in zip(t, v)]
+    Path(path).write_text("\n".join(lines) + "\n")
+
+
+def _npz_rows(source: str, data, n: int) -> tuple[tuple, tuple]:
+    """The per-profile (t, v) arrays of an NPZ file, shapes checked, padding cut by n_samples."""
+    t, v = np.asarray(data["t_ns"], dtype=float), np.asarray(data["v_kms"], dtype=float)
+    if v.ndim != 2 or v.shape[0] != n:
+        raise ValueError(f"{source}: field v_kms has shape {v.shape}; it must be (n, m) with "
+                         f"n = {n}, the length of intensity_W_cm2")
+    if t.shape not in ((v.shape[1],), v.shape):
+        raise ValueError(f"{source}: field t_ns has shape {t.shape}; it must be {v.shape} or "
+                         f"({v.shape[1]},) to match v_kms {v.shape}")
+    t = np.broadcast_to(t, v.shape)
+    counts = np.asarray(data["n_samples"]) if "n_samples" in data else np.full(n, v.shape[1])
+    if counts.shape != (n,) or not np.all((counts >= 0) & (counts <= v.shape[1])):
+        raise ValueError(f"{source}: field n_samples: {counts.tolist()}; it must hold {n} counts "
+                         f"between 0 and {v.shape[1]}")
+    return (tuple(t[k, :c] for k, c in enumerate(counts)), tuple(v[k, :c] for k, c in enumerate(counts)))
+
+
+def read_profiles_npz(path) -> ProfileTable:
+    """Read the NPZ format described in the module docstring."""
+    source = str(path)
+    if not zipfile.is_zipfile(path):
+        raise ValueError(f"{source}: not an NPZ archive; it must be a zip of the arrays {', '.join(CSV_FIELDS)} "
+                         "(numpy.savez)")
+    with np.load(path, allow_pickle=False) as data:
+        missing = [k for k in CSV_FIELDS if k not in data]
+        if missing:
+            raise ValueError(f"{source}: field(s) {missing} missing; the file holds {sorted(data)} and "
+                             f"needs {list(CSV_FIELDS)}")
+        I = np.atleast_1d(np.asarray(data["intensity_W_cm2"], dtype=float))
+        if I.ndim != 1:
+            raise ValueError(f"{source}: field intensity_W_cm2 has shape {I.shape}; it must be 1-D")
+        t, v = _npz_rows(source, data, len(I))
+        metadata = tuple(str(m) for m in data["metadata"]) if "metadata" in data else ()
+    validate_profiles(source, I, t, v, lambda k, j: f"row {k}" if j is None else f"row {k}, column {j}")
+    return ProfileTable(I, t, v, metadata, source)
+
+
+def write_profiles_npz(table: ProfileTable, path) -> None:
+    """Write ``table`` as NPZ: a shared (m,) t_ns grid where possible, else (n, m) NaN-padded."""
+    arrays = {"intensity_W_cm2": np.asarray(table.I_W_cm2),
+              "metadata": np.array(table.metadata, dtype=str)}
+    if table.shared_grid():
+        arrays["t_ns"] = np.asarray(table.t_ns[0])
+        arrays["v_kms"] = np.stack(table.v_kms)
+    else:
+        counts = np.array([len(t) for t in table.t_ns])
+        t = np.full((len(counts), counts.max()), np.nan)
+        v = np.full_like(t, np.nan)
+        for k, c in enumerate(counts):
+            t[k, :c], v[k, :c] = table.t_ns[k], table.v_kms[k]
+        arrays.update(t_ns=t, v_kms=v, n_samples=counts)
+    with open(path, "wb") as f:  # a file object: np.savez would append .npz to other names
+        np.savez(f, **arrays)
+
+
+def _suffix(path) -> str:
+    suffix = Path(path).suffix.lower()
+    if suffix not in SUFFIXES:
+        raise ValueError(f"{path}: unknown suffix {suffix!r}; allowed: {', '.join(SUFFIXES)}")
+    return suffix
+
+
+def load_profiles(path) -> ProfileTable:
+    """Read a profile table from ``.csv`` or ``.npz`` (chosen by the suffix)."""
+    suffix = _suffix(path)
+    if not Path(path).is_file():
+        raise ValueError(f"{path}: no such file; give a profile table ({', '.join(SUFFIXES)})")
+    return read_profiles_csv(path) if suffix == ".csv" else read_profiles_npz(path)
+
+
+def save_profiles(table: ProfileTable, path) -> None:
+    """Write a profile table to ``.csv`` or ``.npz`` (chosen by the suffix)."""
+    (write_profiles_csv if _suffix(path) == ".csv" else write_profiles_npz)(table, path)
+
+
+# ------------------------------------------------------------------------- run folder tables
+
+#: the columns of fronts.csv
+FRONT_COLUMNS = ("t_ns", "y_elastic_um", "y_plastic_um")
+#: the columns of gauges.csv after t_ns, kind and y0_um
+GAUGE_FIELDS = ("u_kms", "rho_gcc", "P_GPa", "sigma_yy_GPa")
+GAUGE_KINDS = ("fixed", "lagrangian")
+
+
+def _cell(v) -> str:
+    """A CSV cell of a float: empty where it is not finite (no such front / no value there)."""
+    return "" if not np.isfinite(v) else f"{v:.6g}"
+
+
+def _read_columns(path, need) -> list[dict]:
+    """The rows of a CSV file with a header that holds the columns ``need``."""
+    with open(path, newline="") as f:
+        reader = csv.DictReader(f)
+        rows = list(reader)
+    missing = [c for c in need if c not in (reader.fieldnames or [])]
+    if missing:
+        raise ValueError(f"{path}: missing columns {missing}; {Path(path).name} needs {list(need)}")
+    return rows
+
+
+def _float(text: str) -> float:
+    return float(text) if text.strip() else np.nan
+
+
+def write_fronts(path, t_ns, y_elastic_um, y_plastic_um) -> Path:
+    """fronts.csv: the tracked fronts' positions on the spot axis (um) at every sample time (ns),
+    an empty cell where a front does not exist."""
+    text = ",".join(FRONT_COLUMNS) + "\n" + "".join(
+        f"{a:.6g},{_cell(b)},{_cell(c)}\n" for a, b, c in zip(t_ns, y_elastic_um, y_plastic_um))
+    return atomic_write_bytes(path, text.encode())
+
+
+def read_fronts(path) -> dict[str, np.ndarray]:
+    """The columns of a fronts.csv (``t_ns,y_elastic_um,y_plastic_um``) as float arrays, NaN where
+    a cell is empty (that front does not exist at that time)."""
+    rows = _read_columns(path, FRONT_COLUMNS)
+    return {c: np.array([_float(r[c]) for r in rows]) for c in FRONT_COLUMNS}
+
+
+def write_gauges(path, rows) -> Path:
+    """gauges.csv: one row per gauge and sample, (t_ns, kind index into GAUGE_KINDS, y0_um, then
+    the GAUGE_FIELDS values); an empty cell where a fixed gauge lies outside the sample."""
+    head = "t_ns,kind,y0_um," + ",".join(GAUGE_FIELDS) + "\n"
+    body = "".join(f"{r[0]:.6g},{GAUGE_KINDS[int(r[1])]},{r[2]:.6g}," + ",".join(_cell(v) for v in r[3:]) + "\n"
+                   for r in rows)
+    return atomic_write_bytes(path, (head + body).encode())
+
+
+def read_gauges(path, kind: str = "fixed") -> dict[float, dict[str, np.ndarray]]:
+    """The histories of one kind of gauge in a gauges.csv: {y0_um: {"t_ns": ..., field: ...}}."""
+    if kind not in GAUGE_KINDS:
+        raise ValueError(f"kind={kind!r} is not allowed; choose one of {', '.join(GAUGE_KINDS)}")
+    out: dict[float, dict[str, list]] = {}
+    for r in _read_columns(path, ("t_ns", "kind", "y0_um", *GAUGE_FIELDS)):
+        if r["kind"] == kind:
+            g = out.setdefault(float(r["y0_um"]), {k: [] for k in ("t_ns", *GAUGE_FIELDS)})
+            for k in g:
+                g[k].append(_float(r[k]))
+    return {y: {k: np.array(v) for k, v in g.items()} for y, g in out.items()}
+
+
+def read_json(path) -> dict:
+    """A JSON file of a run folder (summary.json, manifest.json, ...); a clear error if it is missing."""
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"{path} does not exist")
+    return json.loads(path.read_text(encoding="utf-8"))
+
+
+# ------------------------------------------------------------------------------------ scene.toml
+
+def scene_toml(scene) -> str:
+    """A scene's options (a dataclass of plain values and tables) as the TOML of a scene file:
+    a run folder's scene.toml, from which the scene is set up again."""
+    lines = ["# tishock scene, as run", "[scene]"]
+    tables = []
+    for k, v in dataclasses.asdict(scene).items():
+        if v is None:
+            continue
+        if isinstance(v, dict):
+            tables.append((f"scene.{k}", v))
+            continue
+        if isinstance(v, bool):
+            lines.append(f"{k} = {'true' if v else 'false'}")
+        elif isinstance(v, (int, float)):
+            lines.append(f"{k} = {v!r}")
+        elif isinstance(v, (tuple, list)):
+            lines.append(f"{k} = [{', '.join(repr(float(x)) for x in v)}]")
+        else:
+            lines.append(f'{k} = "{v}"')
+    while tables:
+        name, table = tables.pop(0)
+        lines.append(f"[{name}]")
+        for k, v in table.items():
+            if isinstance(v, dict):
+                tables.append((f"{name}.{k}", v))
+            elif isinstance(v, str):
+                lines.append(f'{k} = "{v}"')
+            else:
+                lines.append(f"{k} = {v!r}")
+    return "\n".join(lines) + "\n"
+
+
+def read_scene_table(path) -> dict:
+    """The [scene] table of a scene file; errors name the file (unreadable, not TOML, other tables)."""
+    import tomllib
+
+    try:
+        with open(path, "rb") as fh:
+            data = tomllib.load(fh)
+    except OSError as err:
+        raise ValueError(f"{path}: the scene file cannot be read ({err.strerror})") from None
+    except tomllib.TOMLDecodeError as err:
+        raise ValueError(f"{path}: not a valid TOML file: {err}") from None
+    if set(data) != {"scene"} or not isinstance(data["scene"], dict):
+        raise ValueError(f"{path}: a scene file holds one [scene] table; found {sorted(data) or 'nothing'}")
+    return dict(data["scene"])

@@ -4,7 +4,8 @@ Units: rho g/cm^3, velocities km/s, moduli and stresses GPa, energies MJ/kg.
 
 A user defines a material in Python::
 
-    from tishock.materials import Material, LinearUsUp, Strength
+    from tishock.materials import Material, Strength
+    from tishock.eos import LinearUsUp
     tin = Material("tin", LinearUsUp(rho0=7.287, c0_kms=2.608, s=1.486, gamma0=2.1),
                    Strength(Y_GPa=0.2, G_GPa=16.8))
 
@@ -14,119 +15,19 @@ or takes a built-in one with :func:`get`.
 from __future__ import annotations
 
 import dataclasses
-import difflib
+import json
 import math
-import numbers
 from dataclasses import dataclass, replace
+from pathlib import Path
 
 import numpy as np
 
-from tishock.kernels import eos as eos_formulas
+from tishock.checks import check_keys, check_number, check_positive
+from tishock.eos import EOS_TYPES, EoS, GeneralizedMG, IdealGas, LinearUsUp
 from tishock.kernels import strength as strength_formulas
 
-
-def _check(owner: str, name: str, value, ok, allowed: str) -> None:
-    """Refuse a value that is not a finite number or fails ok(value), saying what is allowed."""
-    finite = isinstance(value, numbers.Real) and not isinstance(value, bool) and math.isfinite(value)
-    if not (finite and ok(value)):
-        raise ValueError(f"{owner}: {name}={value!r} is not allowed; it must be {allowed}")
-
-
-def _positive(owner: str, name: str, value) -> None:
-    _check(owner, name, value, lambda v: v > 0, "a finite number > 0")
-
-
-def check_keys(where: str, keys, allowed) -> None:
-    """Refuse a key that is not in ``allowed``, suggesting the nearest allowed one."""
-    for key in keys:
-        if key not in allowed:
-            near = difflib.get_close_matches(key, list(allowed), n=1)
-            hint = f"did you mean {near[0]!r}?" if near else f"allowed: {', '.join(sorted(allowed))}"
-            raise ValueError(f"{where}: unknown key {key!r}; {hint}")
-
-
-class EoS:
-    """Base of the equations of state: a kind (the kernel formula) and a parameter vector."""
-
-    kind: str = ""
-    formula = None  # one of tishock.kernels.eos
-
-    def params(self) -> tuple[float, ...]:
-        raise NotImplementedError
-
-    @property
-    def rho_ref(self) -> float:
-        """The density at which the material is at rest with P = 0 (its initial density)."""
-        raise NotImplementedError
-
-    @property
-    def e_ref(self) -> float:
-        """The specific energy (MJ/kg) of the reference state, P(rho_ref, e_ref) = 0."""
-        return 0.0
-
-    def state(self, rho, e):
-        """(P_GPa, c2) for numpy arrays or floats, through the same formula the kernels use."""
-        rho = np.asarray(rho, dtype=np.float64)
-        e = np.asarray(e, dtype=np.float64)
-        return type(self).formula(rho, e, np.asarray(self.params(), dtype=np.float64))
-
-    def pressure(self, rho, e):
-        return self.state(rho, e)[0]
-
-    def sound_speed(self, rho, e):
-        """Bulk sound speed (km/s); an error where c2 <= 0 (a state the EoS cannot describe)."""
-        c2 = np.asarray(self.state(rho, e)[1])
-        if np.any(~(c2 > 0)):
-            bad = np.flatnonzero(~(np.atleast_1d(c2) > 0))[0]
-            raise ValueError(f"{self.kind}: the sound speed is not real at rho={np.ravel(rho)[bad] if np.ndim(rho) else rho}, "
-                             f"e={np.ravel(e)[bad] if np.ndim(e) else e} (c^2={np.ravel(c2)[bad]})")
-        return np.sqrt(c2)
-
-
-@dataclass(frozen=True)
-class IdealGas(EoS):
-    """Ideal gas P = (gamma - 1) rho e. rho0 is only the default initial density."""
-
-    gamma: float = 1.4
-    rho0: float = 1.0
-    kind = "ideal_gas"
-    formula = staticmethod(eos_formulas.ideal_gas)
-
-    def __post_init__(self):
-        _check("IdealGas", "gamma", self.gamma, lambda v: v > 1, "a finite number > 1")
-        _positive("IdealGas", "rho0", self.rho0)
-
-    def params(self):
-        return (float(self.gamma),)
-
-    @property
-    def rho_ref(self):
-        return self.rho0
-
-
-@dataclass(frozen=True)
-class LinearUsUp(EoS):
-    """Mie-Grüneisen on the linear Us = c0 + s up Hugoniot (see tishock.kernels.eos.linear_usup)."""
-
-    rho0: float
-    c0_kms: float
-    s: float
-    gamma0: float
-    kind = "linear_usup"
-    formula = staticmethod(eos_formulas.linear_usup)
-
-    def __post_init__(self):
-        _positive("LinearUsUp", "rho0", self.rho0)
-        _positive("LinearUsUp", "c0_kms", self.c0_kms)
-        _positive("LinearUsUp", "s", self.s)
-        _check("LinearUsUp", "gamma0", self.gamma0, lambda v: v >= 0, "a finite number >= 0")
-
-    def params(self):
-        return (float(self.rho0), float(self.c0_kms), float(self.s), float(self.gamma0))
-
-    @property
-    def rho_ref(self):
-        return self.rho0
+#: the fitted generalized Mie-Grüneisen set of diamond (written by ``tishock eos fit``)
+GMG_DATA_PATH = Path(__file__).resolve().parent / "data" / "diamond_gmg.json"
 
 
 @dataclass(frozen=True)
@@ -143,14 +44,14 @@ class Strength:
     poisson: float | None = None
 
     def __post_init__(self):
-        _check("Strength", "Y_GPa", self.Y_GPa, lambda v: v >= 0, "a finite number >= 0")
+        check_number("Strength", "Y_GPa", self.Y_GPa, lambda v: v >= 0, "a finite number >= 0")
         if (self.G_GPa is None) == (self.poisson is None):
             raise ValueError("Strength: give exactly one of G_GPa (constant shear modulus) or "
                              f"poisson (constant Poisson ratio); got G_GPa={self.G_GPa!r}, poisson={self.poisson!r}")
         if self.G_GPa is not None:
-            _positive("Strength", "G_GPa", self.G_GPa)
+            check_positive("Strength", "G_GPa", self.G_GPa)
         if self.poisson is not None:
-            _check("Strength", "poisson", self.poisson, lambda v: -1.0 < v < 0.5, "a number in (-1, 0.5)")
+            check_number("Strength", "poisson", self.poisson, lambda v: -1.0 < v < 0.5, "a number in (-1, 0.5)")
 
     @property
     def constant_poisson(self) -> bool:
@@ -182,7 +83,7 @@ class Material:
 
     def __post_init__(self):
         if self.P_min_GPa is not None:
-            _check(f"Material {self.name}", "P_min_GPa", self.P_min_GPa, lambda v: True, "a finite number")
+            check_number(f"Material {self.name}", "P_min_GPa", self.P_min_GPa)
 
     @property
     def rho0(self) -> float:
@@ -246,11 +147,33 @@ _BUILTIN = {
 }
 
 
-#: built-in materials made on first use (their parameter sets live in their own modules)
-_LAZY = {
-    "diamond_gmg": lambda: __import__("tishock.diamond_eos", fromlist=["diamond_material"]).diamond_material(
-        "generalized_mg"),
-}
+def load_gmg(path=GMG_DATA_PATH) -> GeneralizedMG:
+    """A fitted generalized Mie-Grüneisen parameter set from its JSON file (default: diamond's,
+    tishock/data/diamond_gmg.json, written by ``tishock eos fit``)."""
+    pars = json.loads(Path(path).read_text(encoding="utf-8"))["parameters"]
+    return GeneralizedMG(**dict(pars, a=tuple(pars["a"])))
+
+
+#: the EoS kinds diamond has a parameter set for (a diamond scene's ``eos``) -> its built-in material
+DIAMOND_EOS = {"linear_usup": "diamond", "generalized_mg": "diamond_gmg"}
+
+
+def diamond_material(eos: str = "generalized_mg", strength=DIAMOND_STRENGTH) -> Material:
+    """Diamond with the paper's strength and the EoS a scene picks (one of DIAMOND_EOS)."""
+    if eos == "generalized_mg":
+        e = load_gmg()
+        src = ("generalized Mie-Grüneisen fitted by `tishock eos fit` (tishock/data/diamond_gmg.json); "
+               "Y = 70 GPa, Poisson 0.15: the seed paper")
+    elif eos == "linear_usup":
+        e = DIAMOND_LINEAR
+        src = "linear Us-up stand-in (tishock.materials.DIAMOND_LINEAR); Y = 70 GPa, Poisson 0.15: the seed paper"
+    else:
+        raise ValueError(f"eos={eos!r} is not allowed; choose one of {', '.join(DIAMOND_EOS)}")
+    return Material("diamond", e, strength, source=src)
+
+
+#: built-in materials made on first use (the fitted set is read from its file)
+_LAZY = {"diamond_gmg": lambda: diamond_material("generalized_mg")}
 
 
 def names() -> list[str]:
@@ -261,16 +184,13 @@ def get(name: str, field: str = "material") -> Material:
     """A built-in material by name; an error naming ``field``, the name and the allowed ones otherwise.
 
     "diamond" uses the linear Us-up EoS, "diamond_gmg" the fitted generalized Mie-Grüneisen one
-    (tishock.diamond_eos); both carry the paper's strength.
+    (:func:`load_gmg`); both carry the paper's strength.
     """
     if not (isinstance(name, str) and name in names()):
         raise ValueError(f"{field}={name!r} is not known; choose one of {', '.join(names())}")
     if name in _LAZY:
         _BUILTIN[name] = _LAZY.pop(name)()
     return _BUILTIN[name]
-
-
-_EOS_TYPES = {"linear_usup": LinearUsUp, "ideal_gas": IdealGas}
 
 
 def from_dict(d: dict, where: str = "material") -> Material:
@@ -292,11 +212,9 @@ def from_dict(d: dict, where: str = "material") -> Material:
     if "eos" in d:
         spec = _table(f"{where}.eos", d["eos"])
         kind = spec.pop("kind", None) or (eos.kind if eos is not None else None)
-        if kind == "generalized_mg":
-            raise ValueError(f"{where}.eos: kind='generalized_mg' takes its fitted set: use base = 'diamond_gmg'")
-        if not (isinstance(kind, str) and kind in _EOS_TYPES):
-            raise ValueError(f"{where}.eos: kind={kind!r} is not allowed; choose one of {', '.join(_EOS_TYPES)}")
-        cls = _EOS_TYPES[kind]
+        if not (isinstance(kind, str) and kind in EOS_TYPES):
+            raise ValueError(f"{where}.eos: kind={kind!r} is not allowed; choose one of {', '.join(EOS_TYPES)}")
+        cls = EOS_TYPES[kind]
         check_keys(f"{where}.eos", spec, [f.name for f in dataclasses.fields(cls)])
         eos = _build(f"{where}.eos", cls, spec, eos if isinstance(eos, cls) else None)
     if eos is None:

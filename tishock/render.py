@@ -5,14 +5,13 @@ fraction of a second for millions of particles) and draw that image, not the par
 2.4 M particle frame renders in seconds. Rendering needs no display: without ``DISPLAY`` the VTK
 window is chosen by :func:`offscreen_backend` (EGL, else OSMesa; one of them must be installed).
 
-Command: ``python -m tishock.render RUN_DIR [--field F] [--clim LO HI] [--crop X0 X1 Y0 Y1]
-[--pixel-um P]`` renders every frame of a finished run folder into ``RUN_DIR/renders/``.
+Also the line plots: fronts, profiles, x-t diagrams, wave speeds against the paper, and the
+ablator drive (profiles, spot map, ring comparison). The command ``tishock render RUN_DIR``
+(tishock.commands.render) renders a finished run again.
 """
 
 from __future__ import annotations
 
-import argparse
-import csv
 import functools
 import json
 import math
@@ -29,7 +28,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.image import imsave
 
-from tishock import diagnostics, io
+from tishock import ablator, diagnostics, io
 
 #: Colours of the tracked fronts on a map (chosen to be absent from the diverging colour maps).
 FRONT_COLORS = {"elastic": "lime", "plastic": "magenta"}
@@ -330,19 +329,6 @@ def _check_clim(clim) -> tuple[float, float]:
     return lo, hi
 
 
-def read_fronts(path) -> dict[str, np.ndarray]:
-    """The columns of a fronts.csv (``t_ns,y_elastic_um,y_plastic_um``) as float arrays, NaN where
-    a cell is empty (that front does not exist at that time)."""
-    with open(path, newline="") as f:
-        reader = csv.DictReader(f)
-        rows = list(reader)
-    need = ("t_ns", "y_elastic_um", "y_plastic_um")
-    missing = [c for c in need if c not in (reader.fieldnames or [])]
-    if missing:
-        raise ValueError(f"{path}: missing columns {missing}; fronts.csv needs {list(need)}")
-    return {c: np.array([float(r[c]) if r[c].strip() else np.nan for r in rows]) for c in need}
-
-
 def fronts_at(fronts: dict[str, np.ndarray], t_ns: float) -> dict[str, float]:
     """{"elastic": y, "plastic": y} (um, NaN where absent) of the fronts.csv row at time t_ns
     (nearest row within FRONT_TIME_TOL_NS); empty when no row is that close."""
@@ -399,7 +385,7 @@ def render_run(run_dir, field: str = "theta_dot_per_ns", clim=None, crop=None, p
         crop = check_extent(crop, "crop")
     clim = None if clim is None else _check_clim(clim)
     front_file = run_dir / "fronts.csv"
-    fronts = read_fronts(front_file) if front_file.exists() else None
+    fronts = io.read_fronts(front_file) if front_file.exists() else None
     binned = []
     for t_ns, frame in frames:
         points, data = io.read_frame(frame)
@@ -553,29 +539,101 @@ def plot_fronts(path, t_ns, y_elastic_um, y_plastic_um, experiment=None) -> Path
 # command
 
 
-def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="python -m tishock.render",
-                                description="Render the frames of a finished run folder to RUN_DIR/renders/.")
-    p.add_argument("run_dir", metavar="RUN_DIR")
-    p.add_argument("--field", default="theta_dot_per_ns", help="point field to map (default theta_dot_per_ns)")
-    p.add_argument("--clim", nargs=2, type=float, metavar=("LO", "HI"), help="colour range (default from the data)")
-    p.add_argument("--crop", nargs=4, type=float, metavar=("X0", "X1", "Y0", "Y1"), help="window in um")
-    p.add_argument("--pixel-um", type=float, help="pixel size in um (default: two particle spacings)")
-    p.add_argument("--cmap", default="RdBu_r", help="matplotlib colour map name (default RdBu_r)")
-    return p
+def _map(fig, ax, x, y, v, xlabel, ylabel, title):
+    mesh = ax.pcolormesh(x, y, v, shading="auto", cmap="inferno")
+    fig.colorbar(mesh, ax=ax, label="v_P, km/s")
+    ax.set(xlabel=xlabel, ylabel=ylabel, title=title)
 
 
-def main(argv=None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    try:
-        written = render_run(args.run_dir, field=args.field, clim=args.clim, crop=args.crop,
-                             pixel_um=args.pixel_um, cmap=args.cmap)
-    except (ValueError, FileNotFoundError) as err:
-        parser.error(str(err))
-    print(f"wrote {len(written)} renders to {Path(args.run_dir) / 'renders'}")
-    return 0
+def plot_drive_profiles(table, path, method: str = "arrival", t_ns=None) -> None:
+    """(a) the table's v_P(t) for each intensity; (b) the interpolated v_P(t, I), 0 <= I <= I_max."""
+    t = ablator.default_t_ns(table) if t_ns is None else np.asarray(t_ns, dtype=float)
+    I = np.linspace(0.0, table.I_range_W_cm2[1], 256)
+    fig = _figure(12, 4.5)
+    ax = fig.subplots(1, 2, squeeze=False)
+    for I_k, t_k, v_k in zip(table.I_W_cm2, table.t_ns, table.v_kms):
+        ax[0, 0].plot(t_k, v_k, label=f"{I_k:.3g}")
+    ax[0, 0].set(xlabel="t, ns", ylabel="v_P, km/s", title="(a) table profiles v_P(t)")
+    ax[0, 0].legend(title="I, W/cm^2", fontsize="small")
+    v = ablator.interface_velocity_kms(table, t[None, :], I[:, None], method)
+    _map(fig, ax[0, 1], t, I, v, "t, ns", "I, W/cm^2", f"(b) v_P(t, I), {method}")
+    _save(fig, path)
 
 
-if __name__ == "__main__":
-    sys.exit(main())
+def plot_spot_map(table, I0, path, method: str = "arrival", x_um=None, t_ns=None,
+                  R0_um: float = 125.0) -> None:
+    """The piston map v_P(x, t) across the spot for peak intensity I0 (W/cm^2)."""
+    x = ablator.default_x_um() if x_um is None else np.asarray(x_um, dtype=float)
+    t = ablator.default_t_ns(table) if t_ns is None else np.asarray(t_ns, dtype=float)
+    fig = _figure(7, 4.5)
+    ax = fig.subplots(1, 1, squeeze=False)
+    v = ablator.piston_velocity_map(table, x, t, I0, method, R0_um)
+    _map(fig, ax[0, 0], x, t, v.T, "x, um", "t, ns", f"v_P(x, t), I0 = {I0:.3g} W/cm^2, {method}")
+    _save(fig, path)
+
+
+def plot_ring_comparison(table, I0, path, x_um=None, t_ns=None,
+                         R0_um: float = 125.0) -> dict:
+    """Plain vs arrival-aligned at the spot edge: maps, v(t) at centre and ring, late load vs x.
+
+    Returns {method: :func:`ring_metrics`} (``late_um`` arrays included).
+    """
+    x = ablator.default_x_um() if x_um is None else np.asarray(x_um, dtype=float)
+    t = ablator.default_t_ns(table) if t_ns is None else np.asarray(t_ns, dtype=float)
+    metrics = {m: ablator.ring_metrics(table, I0, m, x, t, R0_um) for m in ablator.METHODS}
+    fig = _figure(12, 8)
+    ax = fig.subplots(2, 2, squeeze=False)
+    for col, m in enumerate(ablator.METHODS):
+        v = ablator.piston_velocity_map(table, x, t, I0, m, R0_um)
+        _map(fig, ax[0, col], x, t, v.T, "x, um", "t, ns", f"v_P(x, t), {m}")
+        ax[0, col].axhline(metrics[m]["t_release_ns"], color="c", ls="--", lw=0.8)
+        ring = int(np.argmin(np.abs(x - metrics[m]["x_ring_um"])))
+        centre = int(np.argmin(np.abs(x)))
+        ls = "-" if m == "arrival" else "--"
+        ax[1, 0].plot(t, v[centre], ls, label=f"centre, {m}")
+        ax[1, 0].plot(t, v[ring], ls, label=f"x = {x[ring]:.0f} um, {m}")
+        ax[1, 1].plot(x, metrics[m]["late_um"], ls, label=m)
+    ax[1, 0].set(xlabel="t, ns", ylabel="v_P, km/s", title="centre and ring")
+    ax[1, 1].set(xlabel="x, um", ylabel="int v dt after the centre's release, um",
+                 title="late load across the spot")
+    for a in ax[1]:
+        a.legend(fontsize="small")
+    _save(fig, path)
+    return metrics
+
+
+def format_ring_metrics(m: dict) -> str:
+    return (f"{m['method']:>7}: centre releases at {m['t_release_ns']:.2f} ns; ring at x = "
+            f"{m['x_ring_um']:.0f} um (I = {m['I_ring_W_cm2']:.3g}): late displacement "
+            f"{m['late_ring_um']:.3f} um vs {m['late_centre_um']:.3f} at the centre "
+            f"({100 * m['ring_over_centre_total']:.1f} % of the centre's total "
+            f"{m['total_centre_um']:.2f} um); slowest 10-90 % rise {m['max_rise_ns']:.3f} ns at "
+            f"x = {m['x_max_rise_um']:.0f} um (I = {m['I_max_rise_W_cm2']:.3g})")
+
+
+def plot_speeds(summary: dict, path) -> Path:
+    """The run's elastic and plastic wave speeds against time, with the experiment's and the
+    paper's SPH (tishock.report). Writes a PNG."""
+    from tishock.report import experiment, paper_table1
+
+    exp = experiment()
+    fig = _figure(6, 4)
+    ax = fig.add_subplot(111)
+    pl = summary["speeds"]["plastic_kms"]
+    if summary["speeds"]["elastic_kms"]:
+        ax.axhline(summary["speeds"]["elastic_kms"], color="tab:red", label="run, elastic")
+    if pl:
+        ax.plot([t for t, _ in pl], [v for _, v in pl], "o-", color="tab:blue", label="run, plastic")
+    ve, ee = exp[("elastic", "speed")]
+    ax.errorbar([4, 12], [ve, ve], yerr=ee, fmt="s", color="tab:red", mfc="none", capsize=4, label="experiment, elastic")
+    (v0, e0), (v1, e1) = exp[("plastic", "speed_start")], exp[("plastic", "speed_end")]
+    ax.errorbar([5, 10], [v0, v1], yerr=[e0, e1], fmt="s", color="tab:blue", mfc="none", capsize=4,
+                label="experiment, plastic")
+    paper = paper_table1()
+    ts = sorted(t for t, e in paper.items() if e["plastic"])
+    ax.plot(ts, [paper[t]["plastic"]["V_kms"] for t in ts], "x--", color="gray", label="paper SPH, plastic")
+    ax.set_xlabel("t (ns)")
+    ax.set_ylabel("wave speed (km/s)")
+    ax.legend(fontsize=7)
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    return _save(fig, path)

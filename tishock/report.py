@@ -1,5 +1,6 @@
-"""``tishock report RUN_DIR``: a run's wave table next to the paper's Table 1 and the measured
-wave speeds, with the differences, as text (report.txt) and a plot (renders/speeds.png).
+"""A run's wave table next to the paper's Table 1 and the measured wave speeds, with the
+differences (the ``tishock report RUN_DIR`` command writes it as report.txt and
+renders/speeds.png).
 
 The paper's numbers ship with tishock: tishock/data/table1_sph.csv (its SPH, Table 1) and
 tishock/data/experiment_fronts.csv (the measured speeds).
@@ -7,10 +8,7 @@ tishock/data/experiment_fronts.csv (the measured speeds).
 
 from __future__ import annotations
 
-import argparse
 import csv
-import json
-import sys
 from pathlib import Path
 
 DATA = Path(__file__).resolve().parent / "data"
@@ -77,52 +75,3 @@ def format_report(summary: dict) -> str:
               f"  plastic front vanishes: run {summary['plastic_vanishes_ns']} ns; experiment between 10 and 12 ns "
               "at 6 TW/cm^2 (still seen at 12 ns at 7, gone at 5.9)"]
     return "\n".join(lines) + "\n"
-
-
-def plot_speeds(summary: dict, path: Path) -> None:
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    exp = experiment()
-    fig = Figure(figsize=(6, 4))
-    FigureCanvasAgg(fig)
-    ax = fig.add_subplot(111)
-    pl = summary["speeds"]["plastic_kms"]
-    if summary["speeds"]["elastic_kms"]:
-        ax.axhline(summary["speeds"]["elastic_kms"], color="tab:red", label="run, elastic")
-    if pl:
-        ax.plot([t for t, _ in pl], [v for _, v in pl], "o-", color="tab:blue", label="run, plastic")
-    ve, ee = exp[("elastic", "speed")]
-    ax.errorbar([4, 12], [ve, ve], yerr=ee, fmt="s", color="tab:red", mfc="none", capsize=4, label="experiment, elastic")
-    (v0, e0), (v1, e1) = exp[("plastic", "speed_start")], exp[("plastic", "speed_end")]
-    ax.errorbar([5, 10], [v0, v1], yerr=[e0, e1], fmt="s", color="tab:blue", mfc="none", capsize=4,
-                label="experiment, plastic")
-    paper = paper_table1()
-    ts = sorted(t for t, e in paper.items() if e["plastic"])
-    ax.plot(ts, [paper[t]["plastic"]["V_kms"] for t in ts], "x--", color="gray", label="paper SPH, plastic")
-    ax.set_xlabel("t (ns)")
-    ax.set_ylabel("wave speed (km/s)")
-    ax.legend(fontsize=7)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
-
-
-def main(argv=None) -> int:
-    p = argparse.ArgumentParser(prog="tishock report", description=__doc__.splitlines()[0])
-    p.add_argument("run_dir")
-    args = p.parse_args(argv)
-    run = Path(args.run_dir)
-    summary_path = run / "summary.json"
-    if not summary_path.exists():
-        print(f"tishock report: error: {summary_path} does not exist (is this a finished run folder?)", file=sys.stderr)
-        return 2
-    summary = json.loads(summary_path.read_text())
-    text = format_report(summary)
-    (run / "report.txt").write_text(text)
-    plot_speeds(summary, run / "renders" / "speeds.png")
-    print(text, end="")
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

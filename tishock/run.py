@@ -8,7 +8,6 @@ scene.toml) -> renders and plots. The runner knows scenes only through their Sce
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import shutil
 import time
@@ -46,9 +45,6 @@ def axis_profile(sim, fields: dict | None = None) -> dg.Profile:
     return dg.axis_profile(f, (xc - half, xc + half))
 
 
-GAUGE_FIELDS = ("u_kms", "rho_gcc", "P_GPa", "sigma_yy_GPa")
-
-
 class Gauges:
     """Histories of u, rho, P, sigma_yy on the spot axis: fixed gauges at positions y (um, lab
     frame; interpolated in the axis profile) and Lagrangian gauges riding the particle that
@@ -74,49 +70,14 @@ class Gauges:
 
     def record(self, t_ns: float, prof: dg.Profile, fields: dict) -> None:
         for y in self.fixed:
-            vals = [float(np.interp(y, prof.y_um, getattr(prof, q), left=np.nan, right=np.nan)) for q in GAUGE_FIELDS]
+            vals = [float(np.interp(y, prof.y_um, getattr(prof, q), left=np.nan, right=np.nan)) for q in io.GAUGE_FIELDS]
             self.rows.append((t_ns, 0, y, *vals))
         for y0, k in zip(self.lagrangian, self.particles):
             S_axis = fields["S"][k, self.axis] if "S" in fields else 0.0
             self.rows.append((t_ns, 1, y0, fields["U"][k, self.axis], fields["rho"][k], fields["P"][k],
                               -fields["P"][k] + S_axis))
 
-    def write_csv(self, path: Path) -> None:
-        head = "t_ns,kind,y0_um," + ",".join(GAUGE_FIELDS) + "\n"
-        body = "".join(f"{r[0]:.6g},{'fixed' if r[1] == 0 else 'lagrangian'},{r[2]:.6g},"
-                       + ",".join("" if not np.isfinite(v) else f"{v:.6g}" for v in r[3:]) + "\n" for r in self.rows)
-        io.atomic_write_bytes(path, (head + body).encode())
 
-
-def scene_toml(scene) -> str:
-    """The resolved scene as TOML (re-running it reproduces the run)."""
-    lines = ["# tishock scene, as run", "[scene]"]
-    tables = []
-    for k, v in dataclasses.asdict(scene).items():
-        if v is None:
-            continue
-        if isinstance(v, dict):
-            tables.append((f"scene.{k}", v))
-            continue
-        if isinstance(v, bool):
-            lines.append(f"{k} = {'true' if v else 'false'}")
-        elif isinstance(v, (int, float)):
-            lines.append(f"{k} = {v!r}")
-        elif isinstance(v, (tuple, list)):
-            lines.append(f"{k} = [{', '.join(repr(float(x)) for x in v)}]")
-        else:
-            lines.append(f'{k} = "{v}"')
-    while tables:
-        name, table = tables.pop(0)
-        lines.append(f"[{name}]")
-        for k, v in table.items():
-            if isinstance(v, dict):
-                tables.append((f"{name}.{k}", v))
-            elif isinstance(v, str):
-                lines.append(f'{k} = "{v}"')
-            else:
-                lines.append(f"{k} = {v!r}")
-    return "\n".join(lines) + "\n"
 
 
 def prepare_run_dir(out, overwrite: bool) -> Path:
@@ -311,8 +272,8 @@ class SceneRun:
         sim = self.sim
         rows = np.array(self.rows, dtype=np.float64).reshape(-1, 3)
         t_arr, y_el, y_pl = rows[:, 0], rows[:, 1], rows[:, 2]
-        _write_fronts(self.out / "fronts.csv", t_arr, y_el, y_pl)
-        self.gauges.write_csv(self.out / "gauges.csv")
+        io.write_fronts(self.out / "fronts.csv", t_arr, y_el, y_pl)
+        io.write_gauges(self.out / "gauges.csv", self.gauges.rows)
         summary = summarize(self.scene, sim, t_arr, y_el, y_pl, self.states)
         summary["books"] = books_summary(self.books0, sim.energy_books(), self.energy_scale)
         io.write_json_atomic(self.out / "summary.json", summary)
@@ -339,7 +300,7 @@ def run_scene(sim, out, overwrite: bool = False, render: bool = True, log=print,
     """Run a scene's simulation (e.g. from tishock.scenarios.diamond.setup) into the folder `out`;
     returns the summary (also written as summary.json)."""
     out = prepare_run_dir(out, overwrite)
-    io.atomic_write_bytes(out / "scene.toml", scene_toml(sim.scene.options).encode())
+    io.atomic_write_bytes(out / "scene.toml", io.scene_toml(sim.scene.options).encode())
     return SceneRun(sim, out, checkpoint_every_ns, log=log).run(render)
 
 
@@ -367,13 +328,6 @@ def resume_scene(out, setup_file, render: bool = True, log=print) -> dict:
     return job.run(render)
 
 
-def _write_fronts(path: Path, t, y_el, y_pl) -> None:
-    def cell(v):
-        return "" if not np.isfinite(v) else f"{v:.6g}"
-
-    text = "t_ns,y_elastic_um,y_plastic_um\n" + "".join(
-        f"{a:.6g},{cell(b)},{cell(c)}\n" for a, b, c in zip(t, y_el, y_pl))
-    io.atomic_write_bytes(path, text.encode())
 
 
 def summarize(scene, sim, t, y_el, y_pl, states) -> dict:

@@ -20,6 +20,8 @@ import os
 from dataclasses import dataclass
 from pathlib import Path
 
+from tishock.checks import check_choice
+
 log = logging.getLogger("tishock")
 
 ARCHS = ("auto", "cpu", "gpu")
@@ -102,11 +104,6 @@ def _reset_taichi() -> None:
         ti.reset()
 
 
-def _check_choice(field: str, value, allowed) -> None:
-    if value not in allowed:
-        raise ValueError(f"{field}={value!r} is not allowed; choose one of {', '.join(allowed)}")
-
-
 def init(arch: str = "auto", precision: str = "f64", threads: int | None = None,
          debug: bool = False) -> RuntimeInfo:
     """Start (or restart) Taichi and return what it got.
@@ -117,8 +114,8 @@ def init(arch: str = "auto", precision: str = "f64", threads: int | None = None,
     simulations made before become invalid.
     """
     global _current
-    _check_choice("arch", arch, ARCHS)
-    _check_choice("precision", precision, PRECISIONS)
+    check_choice("arch", arch, ARCHS)
+    check_choice("precision", precision, PRECISIONS)
     if threads is not None and (not isinstance(threads, int) or threads < 1):
         raise ValueError(f"threads={threads!r} is not allowed; give a whole number >= 1")
     import taichi as ti

@@ -131,66 +131,23 @@ class Simulation:
                  options: SolverOptions = SolverOptions(), periodic_x_um: float | None = None,
                  mirror_x_um: tuple[float, float] | None = None, name: str = "simulation",
                  scene: SceneInfo | None = None):
-        from tishock.kernels.sph import ContactSPH, SolverConfig
-        from tishock.kernels.state import ParticleState
-
         self.rt = runtime.current()
         self.name = name
         self.scene = scene  # what the runner needs to know of the scene (None: a bare simulation)
         self.materials = list(materials)
         self.options = options
         self.dim = particles.dim
-        if periodic_x_um is not None and self.dim != 2:
-            raise ValueError("periodic_x_um is only allowed in 2D")
-        if mirror_x_um is not None:
-            a, b = (float(v) for v in mirror_x_um)
-            if self.dim != 2 or periodic_x_um is not None or not a < b:
-                raise ValueError(f"mirror_x_um={mirror_x_um!r} is not allowed; it takes two planes a < b, in 2D, "
-                                 "without periodic_x_um")
-            if np.any(particles.x[:, 0] < a) or np.any(particles.x[:, 0] > b):
-                raise ValueError(f"mirror_x_um={mirror_x_um!r}: every particle must lie between the planes")
-            mirror_x_um = (a, b)
+        self.periodic_x = periodic_x_um
+        self.mirror_x = _check_boundaries(particles, periodic_x_um, mirror_x_um)
         if np.any(particles.mat < 0) or np.any(particles.mat >= len(self.materials)):
             raise ValueError(f"particle material indices must lie in [0, {len(self.materials) - 1}]")
         p, order = particles.ordered_drive_first()
         self.n = p.n
         self.n_drive = int(np.sum(p.drive >= 0))
-        drive = drive or PistonDrive.constant(0.0)
-        self.drive = drive
-        n_cols = drive.values.shape[0]
-        if self.n_drive and p.drive.max() >= n_cols:
-            raise ValueError(f"piston columns go up to {p.drive.max()} but the drive table has {n_cols} columns")
-        probe = np.zeros(n_cols, dtype=np.int64)
-        if drive.mode == "pressure":
-            where = np.argsort(order)  # position of each original particle in the stored order
-            probe = where[np.asarray(drive.probe, dtype=np.int64)]
-            if np.any(p.drive[probe] >= 0):
-                raise ValueError("PistonDrive.probe must name sample particles, not piston particles")
+        self.drive = drive or PistonDrive.constant(0.0)
+        probe = _probe_particles(p, order, self.drive)
         self.strength = any(m.has_strength for m in self.materials)
-        self.config = SolverConfig(dim=self.dim, eos_kinds=tuple(m.eos.kind for m in self.materials),
-                                   strength=self.strength, h_factor=options.h_factor, cfl=options.cfl,
-                                   periodic_x=periodic_x_um, mirror_x=mirror_x_um, continuity=options.continuity,
-                                   drive_mode=drive.mode)
-        eos_params = _pad_rows([m.eos.params() for m in self.materials])
-        str_params = np.array([m.strength.params() if m.has_strength else (0.0, 0.0, 0.0, 0.0)
-                               for m in self.materials])
-        p_min = np.array([m.cavitation() for m in self.materials])  # (P floor, c^2 floor) per material
-        self.state = ParticleState(self.n, self.dim, self.rt.real, self.strength)
-        arrays = dict(x=p.x, U=p.U, rho=p.rho, e=p.e, mass=p.mass, mat=p.mat, drive=p.drive)
-        if self.strength:
-            arrays["S"] = np.zeros((self.n, self.state.n_S))
-        arrays["kn"] = np.ones(self.n)
-        self.state.upload(arrays)
-        self.periodic_x = periodic_x_um
-        self.mirror_x = mirror_x_um
-        D0 = float(np.max((p.mass / p.rho) ** (1.0 / self.dim)))
-        cell0 = self._cell_size(D0)
-        lo, hi = self._padded_bounds(p.x.min(axis=0), p.x.max(axis=0), cell0)
-        capacity = int(np.prod(np.ceil((hi - lo) / cell0) + 1) * 1.5) + 16
-        self.solver = ContactSPH(self.state, self.config, eos_params, str_params, p_min, drive.values,
-                                 drive.t0_ns, drive.dt_ns, probe, capacity)
-        self.grid = self.solver.grid
-        self.grid.configure(lo, hi, cell0)
+        self._build_solver(p, probe)
         self.t_ns = 0.0
         self.steps = 0
         self.wall_s = 0.0
@@ -206,6 +163,35 @@ class Simulation:
         free = f["drive"] < 0
         self.skip_at_rest = bool(options.skip_at_rest and np.all(f["P"][free] == 0)
                                  and np.all(f["U"][free] == 0))
+
+    def _build_solver(self, p: ParticleSet, probe: np.ndarray) -> None:
+        """The Taichi particle state (uploaded from p), the solver with the materials' tables and
+        the drive, and its neighbour grid laid over the particles."""
+        from tishock.kernels.sph import ContactSPH, SolverConfig
+        from tishock.kernels.state import ParticleState
+
+        drive, options = self.drive, self.options
+        self.config = SolverConfig(dim=self.dim, eos_kinds=tuple(m.eos.kind for m in self.materials),
+                                   strength=self.strength, h_factor=options.h_factor, cfl=options.cfl,
+                                   periodic_x=self.periodic_x, mirror_x=self.mirror_x,
+                                   continuity=options.continuity, drive_mode=drive.mode)
+        eos_params = _pad_rows([m.eos.params() for m in self.materials])
+        str_params = np.array([m.strength.params() if m.has_strength else (0.0, 0.0, 0.0, 0.0)
+                               for m in self.materials])
+        p_min = np.array([m.cavitation() for m in self.materials])  # (P floor, c^2 floor) per material
+        self.state = ParticleState(self.n, self.dim, self.rt.real, self.strength)
+        arrays = dict(x=p.x, U=p.U, rho=p.rho, e=p.e, mass=p.mass, mat=p.mat, drive=p.drive, kn=np.ones(self.n))
+        if self.strength:
+            arrays["S"] = np.zeros((self.n, self.state.n_S))
+        self.state.upload(arrays)
+        D0 = float(np.max((p.mass / p.rho) ** (1.0 / self.dim)))
+        cell0 = self._cell_size(D0)
+        lo, hi = self._padded_bounds(p.x.min(axis=0), p.x.max(axis=0), cell0)
+        capacity = int(np.prod(np.ceil((hi - lo) / cell0) + 1) * 1.5) + 16
+        self.solver = ContactSPH(self.state, self.config, eos_params, str_params, p_min, drive.values,
+                                 drive.t0_ns, drive.dt_ns, probe, capacity)
+        self.grid = self.solver.grid
+        self.grid.configure(lo, hi, cell0)
 
     # ---- grid management -----------------------------------------------------------------
     def _cell_size(self, D_max: float) -> float:
@@ -373,3 +359,33 @@ def _pad_rows(rows) -> np.ndarray:
     for k, r in enumerate(rows):
         out[k, : len(r)] = r
     return out
+
+
+def _check_boundaries(particles: ParticleSet, periodic_x_um, mirror_x_um) -> tuple[float, float] | None:
+    """The symmetry planes (a, b) as floats, after checking both boundary options."""
+    if periodic_x_um is not None and particles.dim != 2:
+        raise ValueError("periodic_x_um is only allowed in 2D")
+    if mirror_x_um is None:
+        return None
+    a, b = (float(v) for v in mirror_x_um)
+    if particles.dim != 2 or periodic_x_um is not None or not a < b:
+        raise ValueError(f"mirror_x_um={mirror_x_um!r} is not allowed; it takes two planes a < b, in 2D, "
+                         "without periodic_x_um")
+    if np.any(particles.x[:, 0] < a) or np.any(particles.x[:, 0] > b):
+        raise ValueError(f"mirror_x_um={mirror_x_um!r}: every particle must lie between the planes")
+    return (a, b)
+
+
+def _probe_particles(p: ParticleSet, order: np.ndarray, drive: PistonDrive) -> np.ndarray:
+    """Per drive column, the stored index of the sample particle a pressure drive pushes on
+    (zeros for a velocity drive), after checking the columns against the drive table."""
+    n_cols = drive.values.shape[0]
+    if np.any(p.drive >= 0) and p.drive.max() >= n_cols:
+        raise ValueError(f"piston columns go up to {p.drive.max()} but the drive table has {n_cols} columns")
+    if drive.mode != "pressure":
+        return np.zeros(n_cols, dtype=np.int64)
+    where = np.argsort(order)  # position of each original particle in the stored order
+    probe = where[np.asarray(drive.probe, dtype=np.int64)]
+    if np.any(p.drive[probe] >= 0):
+        raise ValueError("PistonDrive.probe must name sample particles, not piston particles")
+    return probe

@@ -1,45 +1,26 @@
-"""Generalized Mie-Grüneisen EoS (Bushman-Lomonosov-Fortov caloric form) and its diamond fit.
+"""``tishock eos``: the diamond generalized Mie-Grüneisen parameter set, fitted and written.
 
-The seed paper's diamond EoS (KEOS5 of the Russian shock-wave database) is of this form, but the
-paper prints no coefficients. This module
-
-- defines :class:`GeneralizedMG`, the host-side EoS whose kernel formula is
-  :func:`tishock.kernels.eos.generalized_mg` (pressure and exact isentropic sound speed);
-- fits a diamond parameter set (:func:`fit_diamond`, numpy only) to B = 481 GPa, B' ~ 4,
-  Gamma0 ~ 0.9, the cohesive energy and the paper's Table 1 states, and stores it with the
-  sources of every input in ``tishock/data/diamond_gmg.json``;
-- loads it (:func:`diamond_gmg`) and offers the diamond material with either EoS
-  (:func:`diamond_material`, ``eos="generalized_mg"`` or ``"linear_usup"``).
+The seed paper's diamond EoS (KEOS5 of the Russian shock-wave database) is of the generalized
+Mie-Grüneisen form (:class:`tishock.eos.GeneralizedMG`), but the paper prints no coefficients.
+This tool fits a diamond parameter set (:func:`fit_diamond`, numpy only) to B = 481 GPa, B' ~ 4,
+Gamma0 ~ 0.9, the cohesive energy and the paper's Table 1 states, and writes it with the sources
+of every input to ``tishock/data/diamond_gmg.json``, which :func:`tishock.materials.load_gmg`
+reads.
 
 Commands::
 
-    python -m tishock.diamond_eos fit [--N 5] [--out PATH]   # refit, rewrite the JSON, print residuals
-    python -m tishock.diamond_eos plot OUT.png               # Hugoniot + zero isotherm, print residuals
-    python -m tishock.diamond_eos table                      # print the residual table of the stored set
+    tishock eos fit [--N 5] [--out PATH]   # refit, rewrite the JSON, print residuals
+    tishock eos plot OUT.png               # Hugoniot + zero isotherm, print residuals
+    tishock eos table                      # print the residual table of the stored set
 
 Units: g/cm^3, km/s, GPa, MJ/kg.
 
-Functional form (see the docstrings of tishock.kernels.eos.generalized_mg*):
-  cold compression e_c = (3/rho0c) sum_{i<=N} (a_i/i)(x^(i/3) - 1), x = rho/rho0c, P_c = rho^2 de_c/drho;
-  rarefaction e_c = B0c/(rho0c (m-n)) (x^m/m - x^n/n) + E_sub;
-  Gamma(rho, e) = gamma_i + (gamma_c(rho) - gamma_i)/(1 + x^(-2/3) max(e - e_c, 0)/e_a),
-  gamma_c(x) = 2/3 + (gamma0c - 2/3)(sigma_n^2 + ln^2 sigma_m)/(sigma_n^2 + ln^2(x/sigma_m));
-  P = P_c + Gamma rho (e - e_c).
-The cold curve and Gamma(rho, e) are the paper's (eqs. eos-e-ges, eos-gamma-ges). gamma_c(x) is the
-interpolation of the lattice Grüneisen parameter used in the Bushman-Lomonosov-Fortov EoS (Bushman,
-Lomonosov & Fortov, "Equations of state of metals at high energy densities", 1992; Lomonosov,
-Laser Part. Beams 25, 567 (2007)): it equals gamma0c at rho0c, peaks at x = sigma_m and returns to
-the 2/3 of the Thomas-Fermi / free-electron limit at strong compression. It was taken from those
-references as recalled; their full text was not at hand here, so it is documented as the form
-chosen, not as a verified quotation. The clamp max(e - e_c, 0) is ours: below the zero isotherm the
-printed Gamma has a pole at e - e_c = -e_a x^(2/3); there Gamma = gamma_c(rho).
-
-The diamond fit (:func:`fit_diamond`): exact conditions fix rho0c (ambient state at 298 K), B0c
-(B = 481 GPa at the ambient state), gamma_c (gamma0c = 0.9, -dln gamma_c/dln rho = 1), E_sub,
-gamma_i, e_a and m - n. The a_i are the least-squares image (numpy.linalg, linear in the a_i) of a
-Vinet-shaped cold curve; its one free number B'v is chosen by a golden-section search against the
-paper's four states (3 % each) and B' = 4 +- 0.5. Fitting the a_i to the four states directly
-over-fits them (see ``default_inputs()["cold_shape"]``).
+The fit: exact conditions fix rho0c (ambient state at 298 K), B0c (B = 481 GPa at the ambient
+state), gamma_c (gamma0c = 0.9, -dln gamma_c/dln rho = 1), E_sub, gamma_i, e_a and m - n. The a_i
+are the least-squares image (numpy.linalg, linear in the a_i) of a Vinet-shaped cold curve; its
+one free number B'v is chosen by a golden-section search against the paper's four states (3 %
+each) and B' = 4 +- 0.5. Fitting the a_i to the four states directly over-fits them (see
+``default_inputs()["cold_shape"]``). The functional form and its sources: :mod:`tishock.eos`.
 """
 
 from __future__ import annotations
@@ -47,19 +28,15 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import numbers
 import sys
-from dataclasses import dataclass
-from functools import cached_property
 from pathlib import Path
 
 import numpy as np
 
-from tishock import exact
+from tishock.eos import GeneralizedMG, secant_root
+from tishock.exact import hugoniot_at_density, isentrope
 from tishock.kernels import eos as eos_formulas
-from tishock.materials import DIAMOND_LINEAR, DIAMOND_STRENGTH, EoS, Material
-
-DATA_PATH = Path(__file__).resolve().parent / "data" / "diamond_gmg.json"
+from tishock.materials import DIAMOND_LINEAR, GMG_DATA_PATH as DATA_PATH, load_gmg as diamond_gmg
 
 #: The paper's Table 1 plastic-wave states (rho g/cm^3, P GPa), t = 3, 5, 8, 10 ns.
 PAPER_STATES = ((4.91, 300.0), (4.38, 162.0), (4.0, 83.0), (3.85, 55.0))
@@ -68,266 +45,22 @@ _R = 8.314462618  # J/(mol K), CODATA 2018
 _EV_PER_ATOM_TO_J_PER_MOL = 96485.33212  # Faraday constant, C/mol
 _M_C = 12.011e-3  # kg/mol, standard atomic weight of carbon (IUPAC)
 
-# tolerance of the continuity conditions checked on construction (relative)
-_CONT_TOL = 1e-9
 
 
-def _finite(owner: str, name: str, value) -> float:
-    if not (isinstance(value, numbers.Real) and not isinstance(value, bool) and math.isfinite(value)):
-        raise ValueError(f"{owner}: {name}={value!r} is not allowed; it must be a finite number")
-    return float(value)
 
 
-def _positive(owner: str, name: str, value) -> float:
-    v = _finite(owner, name, value)
-    if not v > 0:
-        raise ValueError(f"{owner}: {name}={value!r} is not allowed; it must be a finite number > 0")
-    return v
 
 
-def secant_root(f, x0: float, x1: float, lo: float, hi: float, tol: float = 1e-15, max_iter: int = 60) -> float:
-    """A root of a smooth f by the secant method from (x0, x1); bisection on [lo, hi] if that fails."""
-    f0, f1 = f(x0), f(x1)
-    for _ in range(max_iter):
-        if f1 == 0.0:
-            return x1
-        if f1 == f0:
-            break
-        x2 = x1 - f1 * (x1 - x0) / (f1 - f0)
-        if not (lo <= x2 <= hi):
-            break
-        x0, f0, x1 = x1, f1, x2
-        f1 = f(x1)
-        if abs(x1 - x0) <= tol * max(1.0, abs(x1)):
-            return x1
-    return exact.bisect(f, lo, hi, tol=tol)
 
 
-def _close(a: float, b: float, tol: float = _CONT_TOL) -> bool:
-    return abs(a - b) <= tol * max(abs(a), abs(b), 1e-300)
 
 
-@dataclass(frozen=True)
-class GeneralizedMG(EoS):
-    """Generalized Mie-Grüneisen EoS of Bushman-Lomonosov-Fortov form (tishock.kernels.eos.generalized_mg).
-
-    rho0: the ambient (room-temperature, P = 0) density, the reference of a scene; rho0c: the
-    T = 0, P = 0 density (>= rho0). a: the N cold-compression coefficients a_1..a_N in GPa
-    (the paper: N = 2, 5 or 9; 2 <= N <= 9 is accepted). b0c (GPa), m > n > 0 and e_sub (MJ/kg):
-    the rarefaction branch. gamma0c, sigma_m, sigma_n: the lattice Grüneisen parameter gamma_c(rho).
-    gamma_i: its hot-plasma limit, e_a (MJ/kg): the energy of anharmonicity.
-
-    The cold curve must be continuous at rho0c: sum a_i = 0 (P_c = 0), b0c = sum a_i (1 + i/3)
-    (bulk modulus) and e_sub = b0c/(rho0c m n) (energy); a set that breaks one is refused, with
-    the value it needs.
-    """
-
-    rho0: float
-    rho0c: float
-    a: tuple
-    b0c: float
-    m: float
-    n: float
-    e_sub: float
-    gamma0c: float
-    sigma_m: float
-    sigma_n: float
-    e_a: float
-    gamma_i: float = 2.0 / 3.0
-    kind = "generalized_mg"
-    formula = staticmethod(eos_formulas.generalized_mg)
-
-    def __post_init__(self):
-        own = "GeneralizedMG"
-        _positive(own, "rho0", self.rho0)
-        _positive(own, "rho0c", self.rho0c)
-        if self.rho0 > self.rho0c:
-            raise ValueError(f"{own}: rho0={self.rho0!r} is not allowed; the ambient density must not exceed "
-                             f"the T = 0 density rho0c={self.rho0c!r} (thermal expansion is >= 0)")
-        if not isinstance(self.a, (tuple, list)) or not (2 <= len(self.a) <= eos_formulas.GMG_NA):
-            raise ValueError(f"{own}: a={self.a!r} is not allowed; give 2 to {eos_formulas.GMG_NA} "
-                             "coefficients a_1..a_N in GPa (the paper uses N = 2, 5 or 9)")
-        a = tuple(_finite(own, f"a[{i}]", v) for i, v in enumerate(self.a))
-        object.__setattr__(self, "a", a)
-        scale = sum(abs(v) for v in a)
-        if not scale > 0 or abs(sum(a)) > _CONT_TOL * scale:
-            raise ValueError(f"{own}: a={a!r} is not allowed; P_c(rho0c) = 0 needs sum(a) = 0, got {sum(a)!r}")
-        _positive(own, "b0c", self.b0c)
-        b_need = sum(v * (1.0 + (i + 1) / 3.0) for i, v in enumerate(a))
-        if not _close(self.b0c, b_need):
-            raise ValueError(f"{own}: b0c={self.b0c!r} is not allowed; continuity of the bulk modulus at rho0c "
-                             f"needs b0c = sum a_i (1 + i/3) = {b_need!r}")
-        _positive(own, "n", self.n)
-        if not _finite(own, "m", self.m) > self.n:
-            raise ValueError(f"{own}: m={self.m!r} is not allowed; the rarefaction branch needs m > n (n={self.n!r})")
-        _positive(own, "e_sub", self.e_sub)
-        e_need = self.b0c / (self.rho0c * self.m * self.n)
-        if not _close(self.e_sub, e_need):
-            raise ValueError(f"{own}: e_sub={self.e_sub!r} is not allowed; continuity of e_c at rho0c needs "
-                             f"e_sub = b0c/(rho0c m n) = {e_need!r} (or change m, n)")
-        _positive(own, "gamma0c", self.gamma0c)
-        _positive(own, "sigma_m", self.sigma_m)
-        _positive(own, "sigma_n", self.sigma_n)
-        if not _finite(own, "gamma_i", self.gamma_i) >= 0:
-            raise ValueError(f"{own}: gamma_i={self.gamma_i!r} is not allowed; it must be >= 0")
-        _positive(own, "e_a", self.e_a)
-
-    # ---- the kernel parameter vector ----
-
-    def params(self):
-        a9 = list(self.a) + [0.0] * (eos_formulas.GMG_NA - len(self.a))
-        return (float(self.rho0c), *map(float, a9), float(self.b0c), float(self.m), float(self.n),
-                float(self.e_sub), float(self.gamma0c), float(self.sigma_m), float(self.sigma_n),
-                float(self.gamma_i), float(self.e_a))
-
-    def _p(self):
-        return np.asarray(self.params(), dtype=np.float64)
-
-    @property
-    def N(self) -> int:
-        return len(self.a)
-
-    @property
-    def rho_ref(self):
-        return self.rho0
-
-    @cached_property
-    def e_ref(self) -> float:
-        """Specific energy of the ambient state: P(rho0, e_ref) = 0 (MJ/kg, e = 0 is the cold state at rho0c)."""
-        ec0 = float(self.cold(self.rho0)[1])
-
-        def f(e):
-            return float(self.pressure(self.rho0, e))
-
-        lo, hi = ec0 - 1.0, ec0 + 1.0
-        while f(lo) > 0:
-            lo -= 2.0 * (hi - lo)
-        while f(hi) < 0:
-            hi += 2.0 * (hi - lo)
-            if hi > ec0 + 1e4:
-                raise ValueError(f"{self.kind}: no energy gives P(rho0={self.rho0}, e) = 0")
-        return secant_root(f, ec0, ec0 + 0.01, lo, hi)
-
-    # ---- host-side views of the same formulas ----
-
-    def cold(self, rho):
-        """(P_c GPa, e_c MJ/kg, dP_c/drho) on the zero isotherm."""
-        return eos_formulas.generalized_mg_cold(np.asarray(rho, dtype=np.float64), self._p())
-
-    def gamma(self, rho, e):
-        """Grüneisen parameter Gamma(rho, e)."""
-        return eos_formulas.generalized_mg_gamma(np.asarray(rho, dtype=np.float64),
-                                                 np.asarray(e, dtype=np.float64), self._p())
-
-    @property
-    def bprime_compression(self) -> float:
-        """dB_c/dP_c of the cold curve at rho0c, compression side: sum a_i (1+i/3)^2 / B0c."""
-        return sum(v * (1.0 + (i + 1) / 3.0) ** 2 for i, v in enumerate(self.a)) / self.b0c
-
-    @property
-    def bprime_rarefaction(self) -> float:
-        """dB_c/dP_c of the cold curve at rho0c, rarefaction side: m + n + 2."""
-        return self.m + self.n + 2.0
-
-    @property
-    def spinodal_x(self) -> float:
-        """rho/rho0c where the cold curve has its most negative pressure (dP_c/drho = 0)."""
-        return ((self.n + 1.0) / (self.m + 1.0)) ** (1.0 / (self.m - self.n))
-
-    def sound_speed(self, rho, e):
-        """Bulk sound speed (km/s); a ValueError naming the state where c^2 <= 0 (or not a number).
-
-        Such states exist: on the stretched side the cold curve has a pressure minimum (the
-        spinodal, rho = spinodal_x rho0c) beyond which (dP/drho) < 0 at low thermal energy, and
-        far below the zero isotherm (e << e_c) c^2 can also fall to 0. The EoS cannot describe
-        them; a solver that gets there has to fracture, cap or stop, not take a square root.
-        """
-        rho_a = np.asarray(rho, dtype=np.float64)
-        e_a = np.asarray(e, dtype=np.float64)
-        if np.any(~(rho_a > 0)):
-            raise ValueError(f"{self.kind}: rho must be > 0, got {np.ravel(rho_a)[np.flatnonzero(~(np.ravel(rho_a) > 0))[0]]!r}")
-        c2 = np.asarray(self.state(rho_a, e_a)[1])
-        bad = ~(c2 > 0)
-        if np.any(bad):
-            rb, eb, cb = np.broadcast_arrays(rho_a, e_a, c2)
-            k = np.flatnonzero(np.ravel(bad))[0]
-            r_, e_, c_ = float(np.ravel(rb)[k]), float(np.ravel(eb)[k]), float(np.ravel(cb)[k])
-            ec = float(self.cold(r_)[1])
-            rs = self.spinodal_x * self.rho0c
-            why = []
-            if r_ < self.rho0c:
-                why.append(f"stretched (the cold curve has its spinodal, dP_c/drho = 0, at rho = {rs:.4g} g/cm^3; "
-                           "below it the material is mechanically unstable unless hot enough)")
-            if e_ < ec:
-                why.append(f"below the zero isotherm (negative thermal energy e - e_c = {e_ - ec:.4g} MJ/kg)")
-            if not why:
-                why.append("outside the range this EoS describes")
-            raise ValueError(f"{self.kind}: the sound speed is not real at rho={r_!r} g/cm^3, e={e_!r} MJ/kg "
-                             f"(c^2={c_!r} (km/s)^2): the state is {' and '.join(why)}; "
-                             "this EoS cannot describe it")
-        return np.sqrt(c2)
-
-    def bulk_modulus(self, rho=None, e=None):
-        """Isentropic bulk modulus rho c^2 (GPa), default at the ambient reference state."""
-        rho = self.rho0 if rho is None else rho
-        e = self.e_ref if e is None else e
-        return np.asarray(rho) * np.asarray(self.state(rho, e)[1])
-
-    def to_dict(self) -> dict:
-        return {"rho0": self.rho0, "rho0c": self.rho0c, "a": list(self.a), "b0c": self.b0c, "m": self.m,
-                "n": self.n, "e_sub": self.e_sub, "gamma0c": self.gamma0c, "sigma_m": self.sigma_m,
-                "sigma_n": self.sigma_n, "gamma_i": self.gamma_i, "e_a": self.e_a}
 
 
 # ---- Hugoniot and isentrope on the host -----------------------------------------------------
 
-def hugoniot_at_density(eos: EoS, rho: float, rho0: float | None = None, e0: float | None = None):
-    """Rankine-Hugoniot state from (rho0, e0) at rest, at a given density rho > rho0.
-
-    Solves P = P_eos(rho, e0 + (P + P0)(1/rho0 - 1/rho)/2) for P by bisection. Returns an
-    :class:`tishock.exact.ShockState` (u = sqrt((P - P0)(1/rho0 - 1/rho)), Us = u rho/(rho - rho0)).
-    """
-    rho0 = eos.rho_ref if rho0 is None else rho0
-    e0 = eos.e_ref if e0 is None else e0
-    if not rho > rho0:
-        raise ValueError(f"rho={rho!r} is not allowed; a compressive Hugoniot state needs rho > rho0={rho0!r}")
-    P0 = float(eos.pressure(rho0, e0))
-    dv = 1.0 / rho0 - 1.0 / rho
-
-    def f(P):
-        return float(eos.pressure(rho, e0 + 0.5 * (P + P0) * dv)) - P
-
-    lo, hi = P0, P0 + 10.0
-    if f(lo) < 0:
-        raise ValueError(f"no compressive Hugoniot state at rho={rho}")
-    while f(hi) > 0:
-        hi = P0 + 2.0 * (hi - P0)
-        if hi > 1e7:
-            raise ValueError(f"no Hugoniot state at rho={rho} (the Rayleigh line never meets the EoS)")
-    P = exact.bisect(f, lo, hi, tol=1e-15)
-    u = math.sqrt(max(P - P0, 0.0) * dv)
-    Us = u * rho / (rho - rho0)
-    return exact.ShockState(Us_kms=Us, u_kms=u, rho_gcc=rho, P_GPa=P, e_MJkg=e0 + 0.5 * (P + P0) * dv)
 
 
-def isentrope(eos: EoS, rho0: float, e0: float, rhos) -> np.ndarray:
-    """e along the isentrope de/drho = P/rho^2 through (rho0, e0), at the densities rhos (RK4)."""
-    rhos = np.asarray(rhos, dtype=np.float64)
-    out = np.empty_like(rhos)
-    for k, r1 in enumerate(rhos):
-        nstep = max(8, int(abs(r1 - rho0) / (1e-3 * rho0)) + 1)
-        h = (r1 - rho0) / nstep
-        r, e = rho0, e0
-        g = lambda rr, ee: float(eos.pressure(rr, ee)) / (rr * rr)  # noqa: E731
-        for _ in range(nstep):
-            k1 = g(r, e)
-            k2 = g(r + h / 2, e + h / 2 * k1)
-            k3 = g(r + h / 2, e + h / 2 * k2)
-            k4 = g(r + h, e + h * k3)
-            e += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-            r += h
-        out[k] = e
-    return out
 
 
 def bprime_isentropic(eos: GeneralizedMG, dx: float = 1e-3) -> float:
@@ -619,7 +352,7 @@ def write_json(eos: GeneralizedMG, report: dict, inputs: dict, path: Path = DATA
     doc = {
         "material": "diamond",
         "eos": "generalized_mg",
-        "generated_by": "python -m tishock.diamond_eos fit",
+        "generated_by": "tishock eos fit",
         "units": "rho g/cm^3, P and a_i GPa, e MJ/kg",
         "form": ("e_c = (3/rho0c) sum_i (a_i/i)(x^(i/3) - 1) for x = rho/rho0c >= 1; "
                  "e_c = b0c/(rho0c (m-n)) (x^m/m - x^n/n) + e_sub for x < 1; P_c = rho^2 de_c/drho; "
@@ -642,32 +375,12 @@ def write_json(eos: GeneralizedMG, report: dict, inputs: dict, path: Path = DATA
     path.write_text(json.dumps(doc, indent=2, ensure_ascii=False) + "\n", encoding="utf-8")
 
 
-def load_json(path: Path = DATA_PATH) -> dict:
-    return json.loads(Path(path).read_text(encoding="utf-8"))
 
 
-def diamond_gmg(path: Path = DATA_PATH) -> GeneralizedMG:
-    """The fitted diamond parameter set stored in tishock/data/diamond_gmg.json."""
-    pars = load_json(path)["parameters"]
-    pars = dict(pars, a=tuple(pars["a"]))
-    return GeneralizedMG(**pars)
 
 
-EOS_CHOICES = ("generalized_mg", "linear_usup")
 
 
-def diamond_material(eos: str = "generalized_mg", strength=DIAMOND_STRENGTH) -> Material:
-    """Diamond with the paper's strength and the EoS a scene picks: "generalized_mg" or "linear_usup"."""
-    if eos == "generalized_mg":
-        e = diamond_gmg()
-        src = ("generalized Mie-Grüneisen fitted by tishock.diamond_eos (tishock/data/diamond_gmg.json); "
-               "Y = 70 GPa, Poisson 0.15: the seed paper")
-    elif eos == "linear_usup":
-        e = DIAMOND_LINEAR
-        src = "linear Us-up stand-in (tishock.materials.DIAMOND_LINEAR); Y = 70 GPa, Poisson 0.15: the seed paper"
-    else:
-        raise ValueError(f"eos={eos!r} is not allowed; choose one of {', '.join(EOS_CHOICES)}")
-    return Material("diamond", e, strength, source=src)
 
 
 # ---- output ---------------------------------------------------------------------------------
@@ -724,7 +437,7 @@ def plot(out: str, eos: GeneralizedMG | None = None) -> None:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m tishock.diamond_eos", description=__doc__.split("\n")[0])
+    ap = argparse.ArgumentParser(prog="tishock eos", description=__doc__.split("\n")[0])
     sub = ap.add_subparsers(dest="cmd", required=True)
     f = sub.add_parser("fit", help="refit the diamond parameter set and rewrite the JSON")
     f.add_argument("--N", type=int, default=5, help="number of cold-compression terms (paper: 2, 5 or 9)")

@@ -109,7 +109,7 @@ def table1_error_pct(summary: dict) -> float | None:
 
 def run_study(axes: list[Axis], out: Path, workers: int | None, resume: bool, log=print) -> list[dict]:
     """Every axis as one sweep into out/<dim>d_<n>; returns one record per run, with its errors."""
-    from tishock import sweep
+    from tishock.commands import sweep
     from tishock.scenarios.diamond import DiamondScene
 
     records = []

@@ -15,7 +15,7 @@ model value of a run comes from its fronts.csv (positions every 0.1 ns): a speed
 least-squares slope over the samples in [t0, t1] (at least 3), a position is interpolated
 linearly at t0. A run without that front there cannot match the measurement (infinite misfit).
 
-The grid of 1D runs (the base scene with each Y_GPa x poisson) goes through tishock.sweep (same
+The grid of 1D runs (the base scene with each Y_GPa x poisson) goes through tishock.commands.sweep (same
 folder layout, same --resume). For each run chi^2 = sum ((model - value) / error)^2. Each measured
 quantity is then fitted across the grid by a polynomial in (Y, poisson) (degree up to 3, as the
 grid allows), and chi^2 of that smooth model is minimised on a fine mesh inside the grid. The 1-sigma
@@ -42,9 +42,10 @@ from pathlib import Path
 import numpy as np
 
 from tishock import diagnostics as dg
-from tishock import io, sweep
+from tishock import io
+from tishock.commands import sweep
 
-DATA = Path(__file__).resolve().parent / "data"
+DATA = Path(__file__).resolve().parent.parent / "data"  # tishock/data
 PAPER_DATA = DATA / "experiment_fronts_fit.csv"
 WAVES = ("elastic", "plastic")
 QUANTITIES = {"speed": "kms", "position": "um"}
@@ -155,10 +156,8 @@ def write_data(path, observations: list[Observation]) -> Path:
 
 def read_fronts(run_dir) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(t_ns, y_elastic_um, y_plastic_um) of a run's fronts.csv; NaN where a front does not exist."""
-    with open(Path(run_dir) / "fronts.csv", newline="") as fh:
-        rows = list(csv.reader(fh))[1:]
-    a = np.array([[float(c) if c else np.nan for c in r] for r in rows]).reshape(-1, 3)
-    return a[:, 0], a[:, 1], a[:, 2]
+    f = io.read_fronts(Path(run_dir) / "fronts.csv")
+    return tuple(f[c] for c in io.FRONT_COLUMNS)
 
 
 def model_value(obs: Observation, fronts) -> float:
@@ -417,7 +416,7 @@ def fit_base(data: list[Observation], base=None, D_um: float | None = None):
 
 
 def run_fit(data: list[Observation], base, grid: dict, out, log=print, **sweep_options) -> dict:
-    """Run the grid through tishock.sweep into `out`, fit the data and write fit.json, misfit.csv,
+    """Run the grid through tishock.commands.sweep into `out`, fit the data and write fit.json, misfit.csv,
     data.csv and fit_surface.png there; returns fit.json's content."""
     rows = sweep.run_sweep(base, grid, out, log=log, **sweep_options)
     out = Path(out).resolve()

@@ -1,4 +1,4 @@
-"""GPU check (one command): ``python -m tishock.gpu_check``.
+"""GPU check (one command): ``tishock gpu-check``.
 
 On a CUDA machine with tishock installed it (1) runs the bench on the GPU (f32 and f64 at
 N = 2.4e6 and a smaller N), (2) runs a short 2D diamond slab on the GPU and, in a second process,
@@ -53,11 +53,11 @@ def compare(gpu: dict, cpu: dict, D_um: float) -> list[str]:
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(prog="python -m tishock.gpu_check", description=__doc__.splitlines()[0])
+    p = argparse.ArgumentParser(prog="tishock gpu-check", description=__doc__.splitlines()[0])
     p.add_argument("--arch", choices=["gpu", "cpu"], default="gpu")
     p.add_argument("--n", type=int, action="append", help="bench sizes (default 2.4e6 and 3e5)")
     args = p.parse_args(argv)
-    from tishock import bench
+    from tishock.commands import bench
 
     sizes = args.n or [300_000, 2_419_200]
     rows = bench.run(sizes, ["f32", "f64"], [None], args.arch)

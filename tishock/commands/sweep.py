@@ -53,13 +53,13 @@ from io import StringIO
 from pathlib import Path
 
 from tishock import io
-from tishock.cli import EXIT_BAD_INPUT
+from tishock.commands.cli import EXIT_BAD_INPUT
 
 #: the table's columns after the swept parameters (V_plastic_<t>ns_kms columns go after u_elastic_kms)
 RESULT_COLUMNS = ("status", "V_elastic_kms", "u_elastic_kms")
 TAIL_COLUMNS = ("plastic_vanishes_ns", "particles", "steps", "wall_s", "run_dir", "error")
 ARCH_CHOICES = ("cpu", "gpu", "auto")
-CHILD_CODE = "import sys, tishock.sweep as s; sys.exit(s.child_main(sys.argv[1:]))"
+CHILD_CODE = "import sys, tishock.commands.sweep as s; sys.exit(s.child_main(sys.argv[1:]))"
 
 
 # ------------------------------------------------------------------------------------- the grid
@@ -200,7 +200,7 @@ class RunSpec:
 
     name: str
     params: dict
-    scene_text: str  # the scene as TOML (tishock.run.scene_toml)
+    scene_text: str  # the scene as TOML (tishock.io.scene_toml)
     run_dir: str  # absolute
     log_path: str  # absolute
     precision: str
@@ -223,7 +223,7 @@ def _stop_with_parent(parent_pid: int) -> None:
 
 def child_main(argv: list[str]) -> int:
     """A sweep's run process: argv = [worker pid, tishock arguments...]."""
-    from tishock import cli
+    from tishock.commands import cli
 
     _stop_with_parent(int(argv[0]))
     return cli.main(argv[1:])
@@ -464,7 +464,6 @@ def run_sweep(base, grid: dict, out, *, workers: int | None = None, scheduler: s
     workers: local cluster size (default: one per CPU core, or 1 for a GPU arch); scheduler: a Dask
     scheduler address instead; run_threads: CPU threads of each run.
     """
-    from tishock.run import scene_toml
 
     if precision not in ("f64", "f32") or arch not in ARCH_CHOICES:
         raise ValueError(f"precision={precision!r}, arch={arch!r}: allowed are f64|f32 and {'|'.join(ARCH_CHOICES)}")
@@ -477,12 +476,12 @@ def run_sweep(base, grid: dict, out, *, workers: int | None = None, scheduler: s
     out = prepare_sweep_dir(out, resume, overwrite)
     specs, states = [], {}
     for name, params, scene in points:
-        text = scene_toml(scene)
+        text = io.scene_toml(scene)
         state = run_state(out / "runs" / name, text, precision)
         states[name] = state
         specs.append(RunSpec(name, params, text, str(out / "runs" / name), str(out / "logs" / f"{name}.log"),
                              precision, arch, run_threads, state == "stopped"))
-    io.write_json_atomic(out / "sweep.json", {"base": scene_toml(base), "grid": grid, "precision": precision,
+    io.write_json_atomic(out / "sweep.json", {"base": io.scene_toml(base), "grid": grid, "precision": precision,
                                               "arch": arch, "run_threads": run_threads,
                                               "runs": [s.name for s in specs]})
     rows = {s.name: result_row(s) for s in specs if states[s.name] == "done"}

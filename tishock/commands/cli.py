@@ -1,4 +1,5 @@
-"""Command line: ``tishock run SCENE [options]``, ``tishock report RUN_DIR``, ``tishock bench``.
+"""The command line: ``tishock run SCENE [options]`` here, and the commands with their own
+parsers (``tishock report|render|sweep|fit|tradeoffs|bench|gpu-check|ablator|eos``, see TOOLS).
 
 Scenes: ``diamond-1d`` and ``diamond-2d`` (the paper's column and slab, run folder output),
 ``scene FILE`` (a TOML scene file), ``resume RUN_DIR`` (go on from a checkpoint), ``piston`` (a
@@ -13,14 +14,12 @@ a collapsing time step, a grid that cannot hold the particles; its last good che
 from __future__ import annotations
 
 import argparse
-import json
 import logging
 import math
 import sys
 
-import numpy as np
 
-from tishock import presets
+from tishock import materials, presets
 
 #: exit codes (see the module docstring)
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_RUN_WENT_BAD, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
@@ -45,8 +44,6 @@ _positive_int = _number(int, lambda v: v >= 1, "a whole number >= 1")
 
 
 def _material_name(text: str) -> str:
-    from tishock import materials
-
     if text not in materials.names():
         raise argparse.ArgumentTypeError(f"{text!r} is not known; choose one of {', '.join(materials.names())}")
     return text
@@ -121,14 +118,25 @@ def check_json_path(path) -> None:
         raise ValueError(f"--json={path!r}: the folder {str(p.parent)!r} does not exist; create it first")
 
 
+#: the commands with their own parsers: name -> (module in tishock.commands, what it does)
+TOOLS = {
+    "report": ("report", "a run folder against the paper's Table 1 and the experiment"),
+    "render": ("render", "render the frames of a finished run folder again"),
+    "sweep": ("sweep", "a grid of diamond runs on Dask distributed"),
+    "fit": ("fit", "fit Y and the Poisson ratio to measured fronts"),
+    "tradeoffs": ("tradeoffs", "the speed/accuracy trade study"),
+    "bench": ("bench", "speed and memory of the 2D physics step"),
+    "gpu-check": ("gpu_check", "on a CUDA machine: the bench and a GPU vs CPU comparison"),
+    "ablator": ("ablator", "the built-in ablator profiles: generate, features, plot"),
+    "eos": ("eos", "the diamond generalized Mie-Grueneisen set: fit, plot, table"),
+}
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="tishock", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
-    sub.add_parser("bench", help="speed and memory of the 2D physics step (tishock bench --help)", add_help=False)
-    sub.add_parser("report", help="a run folder against the paper's Table 1 and the experiment", add_help=False)
-    sub.add_parser("sweep", help="a grid of diamond runs on Dask distributed (tishock sweep --help)", add_help=False)
-    sub.add_parser("fit", help="fit Y and the Poisson ratio to measured fronts (tishock fit --help)", add_help=False)
-    sub.add_parser("tradeoffs", help="the speed/accuracy trade study (tishock tradeoffs --help)", add_help=False)
+    for name, (_, text) in TOOLS.items():  # commands with their own parsers (tishock NAME --help)
+        sub.add_parser(name, help=text, add_help=False)
     run = sub.add_parser("run", help="run a scene")
     scenes = run.add_subparsers(dest="scene", required=True)
 
@@ -151,7 +159,7 @@ def build_parser() -> argparse.ArgumentParser:
                          help=f"particle size, um (default {0.05 if dim == 1 else 0.25})")
         dia.add_argument("--t-end-ns", type=_positive_float, default=12.0)
         dia.add_argument("--Y-GPa", type=_nonnegative_float, default=70.0, help="yield strength (0: no strength)")
-        dia.add_argument("--eos", choices=["linear_usup", "generalized_mg"], default="linear_usup")
+        dia.add_argument("--eos", choices=list(materials.DIAMOND_EOS), default="linear_usup")
         dia.add_argument("--profiles", default=None, help="ablator profile table (.csv/.npz); default tishock's")
         dia.add_argument("--extrapolate", action="store_true", help="allow intensities outside the table")
         dia.add_argument("--interpolation", choices=["arrival", "plain"], default="arrival",
@@ -195,29 +203,22 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def run_piston(args) -> dict:
-    from tishock import diagnostics as dg
     from tishock import exact
+    from tishock.run import Progress
     from tishock.scenarios import piston
 
     sim = piston.setup(args.material, u_p_kms=args.u_p_kms, length_um=20.0 * args.t_end_ns + 10.0,
                        D_um=args.D_um, dim=args.dim, strength=None if args.hydro else "material")
     print(f"piston {args.dim}D: {sim.n} particles, {sim.materials[0].name}, u_p = {args.u_p_kms} km/s, "
           f"D = {args.D_um} um, strength {'on' if sim.strength else 'off'}")
-    from tishock.run import Progress
-
     progress = Progress(args.t_end_ns)
-    ts, ys = [], []
-    for k in range(1, 11):
-        sim.run(args.t_end_ns * k / 10, callback=lambda s: progress.update(s, 0.0))
-        prof = dg.axis_profile(sim.fields())
-        ts.append(sim.t_ns)
-        ys.append(dg.front_position(prof.y_um, prof.u_kms, 0.5 * args.u_p_kms))
+    run = piston.measure(sim, args.u_p_kms, args.t_end_ns, callback=lambda s: progress.update(s, 0.0))
     progress.close()
-    speed, err = dg.fit_speed(ts[5:], ys[5:])
+    speed = run.speed_kms
     result = {"scene": "piston", "dim": args.dim, "material": sim.materials[0].name, "u_p_kms": args.u_p_kms,
               "D_um": args.D_um, "t_end_ns": sim.t_ns, "steps": sim.steps, "particles": sim.n,
               "wall_s": sim.wall_s, "particle_steps_per_s": sim.n * sim.steps / sim.wall_s,
-              "shock_speed_kms": speed}
+              "shock_speed_kms": speed, "plateau": run.plateau}
     if not sim.strength:
         ex = exact.piston_shock(sim.materials[0].eos, args.u_p_kms)
         result["rankine_hugoniot_speed_kms"] = ex.Us_kms
@@ -230,19 +231,13 @@ def run_piston(args) -> dict:
 
 
 def run_sod(args) -> dict:
-    from tishock import diagnostics as dg
-    from tishock import exact
     from tishock.scenarios import sod
 
     sim = sod.setup(args.n_cells)
-    sim.run(0.2)
-    prof = dg.axis_profile(sim.fields())
-    left, right = exact.GasState(**{"rho": 1.0, "u": 0.0, "p": 1.0}), exact.GasState(0.125, 0.0, 0.1)
-    rho_ex, _, _ = exact.riemann_ideal_gas(prof.y_um, sim.t_ns, left, right, sod.GAMMA)
-    inside = (prof.y_um > -0.4) & (prof.y_um < 0.4)
-    l1 = float(np.mean(np.abs(prof.rho_gcc[inside] - rho_ex[inside])) * 0.8)
-    print(f"Sod, {args.n_cells} cells, t = 0.2: L1 density error {l1:.5f} over [-0.4, 0.4]")
-    return {"scene": "sod", "n_cells": args.n_cells, "l1_rho": l1, "steps": sim.steps}
+    r = sod.measure(sim)
+    print(f"Sod, {args.n_cells} cells, t = {sod.T_COMPARE}: L1 density error {r.l1_rho:.5f} over {list(sod.WINDOW)}")
+    return {"scene": "sod", "n_cells": args.n_cells, "l1_rho": r.l1_rho, "p_star": r.p_star, "u_star": r.u_star,
+            "steps": sim.steps}
 
 
 def diamond_scene(args):
@@ -339,11 +334,10 @@ def _apply_preset(args) -> None:
 
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
-    tools = {"bench": "bench", "report": "report", "sweep": "sweep", "fit": "fit", "tradeoffs": "tradeoffs"}
-    if argv[:1] and argv[0] in tools:  # commands with their own parsers
+    if argv[:1] and argv[0] in TOOLS:  # commands with their own parsers
         import importlib
 
-        return importlib.import_module(f"tishock.{tools[argv[0]]}").main(argv[1:])
+        return importlib.import_module(f"tishock.commands.{TOOLS[argv[0]][0]}").main(argv[1:])
     parser = build_parser()
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.INFO, format="%(message)s")

@@ -1,4 +1,5 @@
-"""tishock's own ablator profiles: the 1D ablator scene run at the paper's intensities.
+"""``tishock ablator``: tishock's own ablator profiles (the 1D ablator scene run at the paper's
+intensities), their features, and pictures of any profile table.
 
 The paper's MULTI profiles v_P(t, I) are not published. This module makes a stand-in table by
 running :mod:`tishock.scenarios.ablator` (25 um polystyrene on diamond, contact-Riemann SPH,
@@ -7,8 +8,9 @@ ablator-diamond interface velocity, and measures the features the paper states f
 
 Commands::
 
-    python -m tishock.ablator_model generate [OUT.csv]   # rewrite the shipped table (default)
-    python -m tishock.ablator_model features             # the paper's features at 6e12 and 1e13
+    tishock ablator generate [OUT.csv]           # rewrite the shipped table (default)
+    tishock ablator features                     # the paper's features at 6e12 and 1e13
+    tishock ablator plot TABLE OUT_DIR [--I0 6e12] [--method arrival]   # profiles, spot map, ring
 
 The shipped table ``tishock/data/ablator_profiles.csv`` is the output of ``generate`` with the
 defaults below; its comment lines record every input.
@@ -32,11 +34,12 @@ from pathlib import Path
 import numpy as np
 
 from tishock import __version__
-from tishock.ablator import ProfileTable, arrival_time_ns, save_profiles
+from tishock import render
+from tishock.ablator import METHODS, SHIPPED_TABLE, ProfileTable, arrival_time_ns
+from tishock.io import load_profiles, save_profiles
 
 #: the intensities of the paper's MULTI runs (W/cm^2)
 PAPER_INTENSITIES_W_CM2 = (1e11, 1e12, 2e12, 3e12, 4e12, 5e12, 6e12, 7e12, 8e12, 9e12)
-SHIPPED_TABLE = Path(__file__).resolve().parent / "data" / "ablator_profiles.csv"
 
 
 def _default_pressure():
@@ -96,7 +99,7 @@ def generate(intensities=PAPER_INTENSITIES_W_CM2, inputs: GeneratorInputs = Gene
             "(linear Us-up, hydrodynamic), pressure drive P(t) = calibration x Lindl(I) x shape(t)"]
     meta += [f"{k} = {v}" for k, v in inputs.flat().items()]
     return ProfileTable(np.asarray(intensities, dtype=np.float64), np.array(rows_t), np.array(rows_v),
-                        metadata=tuple(meta), source="tishock.ablator_model.generate")
+                        metadata=tuple(meta), source="tishock ablator generate")
 
 
 @dataclass(frozen=True)
@@ -132,12 +135,19 @@ def _progress(I, t):
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m tishock.ablator_model", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog="tishock ablator", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
     gen = sub.add_parser("generate", help="run the ablator scene at the paper's intensities, write the table")
     gen.add_argument("out", nargs="?", default=str(SHIPPED_TABLE))
     sub.add_parser("features", help="measure the paper's stated features at 6e12 and 1e13 W/cm^2")
+    plot = sub.add_parser("plot", help="write profiles.png, spot_map.png, ring_comparison.png of a table")
+    plot.add_argument("table", help="profile table, .csv or .npz")
+    plot.add_argument("out_dir")
+    plot.add_argument("--I0", type=float, default=6e12, help="peak intensity, W/cm^2 (default 6e12)")
+    plot.add_argument("--method", choices=METHODS, default="arrival")
     args = parser.parse_args(argv)
+    if args.command == "plot":
+        return _plot(args)
     from tishock import runtime
 
     runtime.init("cpu", "f64")
@@ -148,6 +158,17 @@ def main(argv=None) -> int:
         for I in (6e12, 1e13):
             t, v = interface_history(I)
             print(f"I = {I:.3g} W/cm^2: {features(t, v)}  v(2.7 ns) = {np.interp(2.7, t, v):.3f} km/s")
+    return 0
+
+
+def _plot(args) -> int:
+    table = load_profiles(args.table)
+    out = Path(args.out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    render.plot_drive_profiles(table, out / "profiles.png", args.method)
+    render.plot_spot_map(table, args.I0, out / "spot_map.png", args.method)
+    for m in render.plot_ring_comparison(table, args.I0, out / "ring_comparison.png").values():
+        print(render.format_ring_metrics(m))
     return 0
 
 
