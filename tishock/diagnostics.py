@@ -114,6 +114,12 @@ def _state_at(prof: Profile, mask) -> tuple[float, float, float, float]:
             float(np.median(prof.P_GPa[mask])), float(np.median(prof.sigma_yy_GPa[mask])))
 
 
+#: behind a precursor with no plastic wave left, material denser than the HEL state by more than
+#: this fraction is the overtaken plastic wave's remnant, not the precursor plateau (the plateau is
+#: flat to 1e-4; the remnant of the 1D column at 12 ns is 1-2 % denser)
+REMNANT_RHO_FRACTION = 5e-3
+
+
 def wave_structure(prof: Profile, u_hel_kms: float, D_um: float, min_split_um: float | None = None,
                    min_plastic_kms: float | None = None,
                    rho_hel_gcc: float | None = None) -> tuple[WaveState | None, WaveState | None]:
@@ -134,8 +140,9 @@ def wave_structure(prof: Profile, u_hel_kms: float, D_um: float, min_split_um: f
     is not one). Two waves exist when the precursor
     plateau is at least min_split_um long (default 5 D); a single
     wave that has not split is reported as the plastic one (as the paper's Table 1 does at 3 ns).
-    States: the median over the middle of the precursor plateau; the plastic state around the
-    velocity peak (3 D either side).
+    States: the median over the middle of the precursor plateau (from the plastic front, or where
+    no plastic wave is left, from the last point compressed past the HEL, to the elastic front);
+    the plastic state around the velocity peak (3 D either side).
     """
     min_split = 5 * D_um if min_split_um is None else min_split_um
     delta = 0.1 * u_hel_kms + 0.05 if min_plastic_kms is None else min_plastic_kms
@@ -166,7 +173,16 @@ def wave_structure(prof: Profile, u_hel_kms: float, D_um: float, min_split_um: f
         return None, plastic  # one wave: not (yet) split, or no strength
     if y_e is None:
         return None, None
-    lo = plastic.y_um if plastic is not None else float(y[np.flatnonzero(u > 0.5 * u_el)[0]])
+    if plastic is not None:
+        lo = plastic.y_um
+    else:  # the plateau ends where the material behind it is compressed past the HEL state (the
+        # remnant of a plastic wave the release has overtaken: faster, or denser by more than
+        # REMNANT_RHO_FRACTION), else where the wave begins
+        past = u >= u_hel_kms + delta
+        if rho_hel_gcc is not None:
+            past |= prof.rho_gcc > rho_hel_gcc * (1.0 + REMNANT_RHO_FRACTION)
+        above = np.flatnonzero(past & (y < y_e))
+        lo = float(y[above[-1]]) if len(above) else float(y[np.flatnonzero(u > 0.5 * u_el)[0]])
     gap = y_e - lo
     mid = (y >= lo + 0.3 * gap) & (y <= lo + 0.7 * gap)
     if not np.any(mid):
