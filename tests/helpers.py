@@ -1,39 +1,33 @@
-"""Measurement helpers shared by the run tests (fronts, speeds and plateau states of 1D runs)."""
+"""Measurement helpers shared by the run tests (fronts, speeds and plateau states of two-wave
+1D runs; the piston's own is tishock.scenarios.piston.measure), and the paper's Table 1 read
+straight from its CSV."""
 
+import csv
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
+import tishock
 from tishock import diagnostics as dg
 
-
-@dataclass
-class PistonRun:
-    t_ns: np.ndarray
-    front_um: np.ndarray
-    speed_kms: float
-    plateau: dict  # u_kms, rho_gcc, P_GPa, e_MJkg between piston and front
-    profile: dg.Profile
+TABLE1_CSV = Path(tishock.__file__).resolve().parent / "data" / "table1_sph.csv"
+TABLE1_COLUMNS = {"elastic": ("u1_kms", "V1_kms", "rho1_gcc", "P1_GPa"),
+                  "plastic": ("u2_kms", "V2_kms", "rho2_gcc", "P2_GPa")}
+TABLE1_QUANTITIES = ("u_kms", "V_kms", "rho_gcc", "P_GPa")
 
 
-def run_piston(sim, u_p_kms: float, t_end_ns: float, n_samples: int = 10, x_window_um=None) -> PistonRun:
-    """Run a piston scene, sampling the shock front (u = u_p/2) at n_samples times; the speed is
-    the slope over the second half of the samples, the plateau state the mean over the middle
-    40 % between the piston face and the front."""
-    ts, ys = [], []
-    for k in range(1, n_samples + 1):
-        sim.run(t_end_ns * k / n_samples)
-        prof = dg.axis_profile(sim.fields(), x_window_um)
-        ts.append(sim.t_ns)
-        ys.append(dg.front_position(prof.y_um, prof.u_kms, 0.5 * u_p_kms))
-    half = n_samples // 2
-    speed, _ = dg.fit_speed(ts[half:], ys[half:])
-    y_piston = u_p_kms * sim.t_ns
-    lo = y_piston + 0.3 * (ys[-1] - y_piston)
-    hi = y_piston + 0.7 * (ys[-1] - y_piston)
-    plateau = {q: dg.window_mean(prof.y_um, getattr(prof, q), lo, hi)
-               for q in ("u_kms", "rho_gcc", "P_GPa", "e_MJkg")}
-    return PistonRun(np.array(ts), np.array(ys), speed, plateau, prof)
+def paper_table1() -> dict:
+    """The paper's Table 1 (tishock/data/table1_sph.csv), read here without tishock.report:
+    t_ns -> {"elastic": {u_kms, V_kms, rho_gcc, P_GPa} or None (no such wave), "plastic": ...}."""
+    with open(TABLE1_CSV) as fh:
+        rows = list(csv.DictReader(line for line in fh if not line.startswith("#")))
+    return {float(r["t_ns"]): {wave: {q: float(r[c]) for q, c in zip(TABLE1_QUANTITIES, cols)} if r[cols[0]] else None
+                               for wave, cols in TABLE1_COLUMNS.items()} for r in rows}
+
+
+
+
 
 
 @dataclass

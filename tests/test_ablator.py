@@ -4,6 +4,8 @@ import numpy as np
 import pytest
 
 from tishock import ablator as ab
+from tishock import io
+from tishock.commands import ablator as ablator_command
 
 I_TABLE = np.array([0.1, 1, 2, 3, 4, 5, 6, 7, 8, 9]) * 1e12  # the paper's intensities
 T_NS = np.linspace(0.0, 12.0, 1201)  # 0.01 ns
@@ -171,8 +173,8 @@ def test_lindl_pressure():
 
 def test_csv_and_npz_round_trips(table, tmp_path):
     for name in ("t.csv", "t.npz"):
-        ab.save_profiles(table, tmp_path / name)
-        back = ab.load_profiles(tmp_path / name)
+        io.save_profiles(table, tmp_path / name)
+        back = io.load_profiles(tmp_path / name)
         np.testing.assert_array_equal(back.I_W_cm2, table.I_W_cm2)
         for a, b in zip(back.t_ns + back.v_kms, table.t_ns + table.v_kms):
             np.testing.assert_array_equal(a, b)
@@ -188,8 +190,8 @@ def test_round_trips_with_own_time_grids(tmp_path):
     assert ragged.I_W_cm2.tolist() == [1e12, 3e12]  # sorted, profiles with them
     np.testing.assert_array_equal(ragged.t_ns[1], t[0])
     for name in ("r.csv", "r.npz"):
-        ab.save_profiles(ragged, tmp_path / name)
-        back = ab.load_profiles(tmp_path / name)
+        io.save_profiles(ragged, tmp_path / name)
+        back = io.load_profiles(tmp_path / name)
         for a, b in zip(back.t_ns + back.v_kms, ragged.t_ns + ragged.v_kms):
             np.testing.assert_array_equal(a, b)
     with np.load(tmp_path / "r.npz") as data:
@@ -202,7 +204,7 @@ CSV_OK = "# a comment\nintensity_W_cm2,t_ns,v_kms\n1e12,0.0,0.0\n1e12,1.0,2.0\n2
 def test_csv_reader_keeps_comments(tmp_path):
     path = tmp_path / "ok.csv"
     path.write_text(CSV_OK.replace("2e12,0.0,0.0\n", "# between\n2e12,0.0,0.0\n\n"))
-    table = ab.load_profiles(path)
+    table = io.load_profiles(path)
     assert table.metadata == ("a comment", "between")
     np.testing.assert_array_equal(table.v_kms[1], [0.0, 3.0])
 
@@ -223,7 +225,7 @@ def test_malformed_csv(tmp_path, text, expect):
     path = tmp_path / "bad.csv"
     path.write_text(text)
     with pytest.raises(ValueError) as err:
-        ab.load_profiles(path)
+        io.load_profiles(path)
     message = str(err.value)
     assert message.startswith(str(path))
     for part in expect:
@@ -251,7 +253,7 @@ def _npz(path, **arrays):
 def test_malformed_npz(tmp_path, arrays, expect):
     path = _npz(tmp_path / "bad.npz", **arrays)
     with pytest.raises(ValueError) as err:
-        ab.load_profiles(path)
+        io.load_profiles(path)
     for part in [str(path)] + expect:
         assert part in str(err.value)
 
@@ -262,7 +264,7 @@ def test_malformed_arrays_and_suffix(tmp_path):
     with pytest.raises(ValueError, match="3 intensities, 2 t_ns profiles, 2 v_kms profiles"):
         ab.ProfileTable([1e12, 2e12, 3e12], [[0.0, 1.0], [0.0, 1.0]], [[0.0, 1.0], [0.0, 1.0]])
     with pytest.raises(ValueError, match=r"unknown suffix '\.txt'; allowed: \.csv, \.npz"):
-        ab.load_profiles(tmp_path / "table.txt")
+        io.load_profiles(tmp_path / "table.txt")
     with pytest.raises(ValueError, match="max\\(v_kms\\)=0.0.*method='plain'"):
         ab.arrival_times_ns(ab.ProfileTable([1e12, 2e12], [0.0, 1.0], [[0.0, 0.0], [0.0, 1.0]]))
 
@@ -291,8 +293,8 @@ def test_ring_metrics_against_the_generator(table):
 
 def test_plot_command_writes_pngs(table, tmp_path, capsys):
     path = tmp_path / "table.npz"
-    ab.save_profiles(table, path)
-    assert ab.main(["plot", str(path), str(tmp_path / "out"), "--I0", "6e12"]) == 0
+    io.save_profiles(table, path)
+    assert ablator_command.main(["plot", str(path), str(tmp_path / "out"), "--I0", "6e12"]) == 0
     for name in ("profiles.png", "spot_map.png", "ring_comparison.png"):
         data = (tmp_path / "out" / name).read_bytes()
         assert data.startswith(b"\x89PNG") and len(data) > 10_000

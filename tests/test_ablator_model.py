@@ -3,12 +3,13 @@
 
 import numpy as np
 
-from tishock import ablator
-from tishock.ablator_model import SHIPPED_TABLE, GeneratorInputs, features, interface_history
+from tishock import ablator, io
+from tishock.ablator import SHIPPED_TABLE
+from tishock.commands.ablator import GeneratorInputs, features, interface_history
 
 
 def shipped():
-    return ablator.load_profiles(SHIPPED_TABLE)
+    return io.load_profiles(SHIPPED_TABLE)
 
 
 def test_shipped_table_records_its_inputs_and_the_paper_intensities():

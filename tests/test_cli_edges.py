@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 from conftest import use_runtime
-from tishock import cli, runtime
+from tishock import runtime
+from tishock.commands import cli
 from tishock.run import CHECKPOINT
 from tishock.simulation import SimulationError
 
@@ -20,7 +21,7 @@ RUN_1D = ["run", "diamond-1d", "--D-um", "1.0", "--no-render"]
 
 @pytest.fixture
 def tishock(monkeypatch, capsys):
-    """tishock.cli.main in-process on the tests' CPU runtime: argv -> (exit code, stdout, stderr)."""
+    """tishock.commands.cli.main in-process on the tests' CPU runtime: argv -> (exit code, stdout, stderr)."""
     use_runtime("f64")
     monkeypatch.setattr(runtime, "init", lambda arch, precision, threads: runtime.current())
 
@@ -115,7 +116,7 @@ def test_each_outcome_has_its_exit_code(tishock, monkeypatch, error, code):
     assert len({cli.EXIT_OK, cli.EXIT_FAILED, cli.EXIT_BAD_INPUT, cli.EXIT_RUN_WENT_BAD, cli.EXIT_INTERRUPTED}) == 5
 
 
-PISTON = [sys.executable, "-m", "tishock.cli", "run", "piston", "--t-end-ns", "0.05", "--D-um", "0.5",
+PISTON = [sys.executable, "-m", "tishock.commands.cli", "run", "piston", "--t-end-ns", "0.05", "--D-um", "0.5",
           "--arch", "cpu", "--threads", "1"]
 
 

@@ -17,8 +17,10 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from tishock import diamond_eos as de
-from tishock.exact import piston_shock
+from tishock import io, materials
+from tishock.commands import eos as de
+from tishock.eos import GeneralizedMG
+from tishock.exact import hugoniot_at_density, piston_shock
 from tishock.kernels import eos as F
 
 RHO0 = 3.51
@@ -26,7 +28,7 @@ RHO0 = 3.51
 
 @pytest.fixture(scope="module")
 def eos():
-    return de.diamond_gmg()
+    return materials.load_gmg()
 
 
 # ---- 1. reference state -------------------------------------------------------------------
@@ -119,7 +121,7 @@ def test_sound_speed_refusals_are_clear(eos):
         eos.sound_speed(np.array([3.5, -1.0]), np.array([0.0, 0.0]))
     # the base-class path (materials.EoS.sound_speed) refuses the same state
     with pytest.raises(ValueError, match="not real"):
-        super(de.GeneralizedMG, eos).sound_speed(2.0, 0.0)
+        super(GeneralizedMG, eos).sound_speed(2.0, 0.0)
     assert float(eos.sound_speed(RHO0, eos.e_ref)) == pytest.approx(math.sqrt(481.0 / RHO0), rel=1e-6)
 
 
@@ -145,9 +147,12 @@ def test_sound_speed_matches_isentrope_difference(eos, rho, e):
 
 @pytest.mark.parametrize("rho,P", de.PAPER_STATES)
 def test_hugoniot_reproduces_paper_state(eos, rho, P):
-    st = de.hugoniot_at_density(eos, rho)
+    st = hugoniot_at_density(eos, rho)
     assert abs(st.P_GPa / P - 1) < 0.05, (rho, st.P_GPa, P)
-    # the same state from the project's Rankine-Hugoniot solver, driven by the piston speed
+    # the same state from the project's Rankine-Hugoniot solver, driven by the piston speed. Two
+    # bisections (tol 1e-15 in P, 1e-14 in rho) of well-conditioned residuals, no optimiser, no BLAS:
+    # they agree to 2e-14 (measured); the last bits of libm move either by ~1e-13 at most (4 ulp in
+    # every parameter moves the Hugoniot P by 6e-14), so 1e-9 / 1e-8 hold on any machine
     ps = piston_shock(eos, st.u_kms, e0=eos.e_ref)
     assert ps.rho_gcc == pytest.approx(rho, rel=1e-9)
     assert ps.P_GPa == pytest.approx(st.P_GPa, rel=1e-8)
@@ -155,12 +160,17 @@ def test_hugoniot_reproduces_paper_state(eos, rho, P):
 
 
 def test_achieved_hugoniot_residuals_are_the_stored_ones(eos):
-    """The residuals the JSON records are those the stored set gives (within the 5 % of the issue)."""
-    doc = de.load_json()
+    """The residuals the JSON records are those the stored set gives (within the 5 % of the issue).
+
+    The JSON's numbers were computed on the machine that ran the fit, from the very parameter values
+    it stores (JSON floats round-trip exactly): what differs between machines is only libm's last
+    bits, carried through a bisection of a well-conditioned residual (dP_H/dP = 0.8) to ~1e-13
+    (4 ulp in every parameter moves the Hugoniot P by 6e-14, measured); 1e-10 holds anywhere."""
+    doc = io.read_json(materials.GMG_DATA_PATH)
     stored = {r["target"]: r for r in doc["residuals"]}
     for rho, P in de.PAPER_STATES:
         r = stored[f"Hugoniot P at rho = {rho}"]
-        got = de.hugoniot_at_density(eos, rho).P_GPa
+        got = hugoniot_at_density(eos, rho).P_GPa
         assert got == pytest.approx(r["got"], rel=1e-10)
         assert abs(r["residual"]) < 0.05
 
@@ -233,12 +243,51 @@ def test_fit_rejects_bad_N():
 
 # ---- the stored set is the fit's output; every input has a source -----------------------------
 
+#: what the refit may differ by from the stored set, relative, in pressures and in the EoS's
+#: properties. The one fitted number, B'v, comes from a golden-section search (tolerance 1e-7) on
+#: a flat objective (it rises by 6e-12 over 1e-7 in B'v), so the last bits of the LAPACK solve
+#: and of libm move it by a few 1e-7 from machine to machine (measured: 2.2e-7 between the stored
+#: set and a refit on another CPU; up to 2.5e-7 with a QR solve or 1-ulp changes of the matrix),
+#: and the ill-conditioned a_i (|a_i| ~ 2e4 GPa) follow by ~2e-7. Pressures move by 0.46 x that
+#: change of B'v at 3 rho0c, the end of the fit range, 0.17 x on the Hugoniot (measured): 1e-6
+#: allows 2e-6 in B'v, 8x the spread seen, while a real change of an input moves them by far more
+#: (10 % on one target's sigma: 5e-4 on the Hugoniot, 1.4e-3 on the cold curve).
+REFIT_RTOL = 1e-6
+
+
 def test_stored_set_is_reproduced_by_the_fit(eos):
+    """Refitting gives the stored EoS: the same pressures at the fit points, on a (rho, e) grid and
+    on the Hugoniot, and the same residual table, within REFIT_RTOL. The a_i themselves are not
+    compared: they are the solution of an ill-conditioned least-squares problem (see REFIT_RTOL)."""
     refit, report = de.fit_diamond()
+    doc = io.read_json(materials.GMG_DATA_PATH)
+    # the parameters the exact conditions fix at rho0 (on the rarefaction branch, which the a_i do
+    # not enter) or that are inputs: independent of B'v, equal to round-off (measured 7.5e-15)
     for k, v in eos.to_dict().items():
-        np.testing.assert_allclose(getattr(refit, k), v, rtol=1e-9, atol=1e-9, err_msg=k)
-    doc = de.load_json()
-    assert doc["generated_by"] == "python -m tishock.diamond_eos fit"
+        if k != "a":
+            assert getattr(refit, k) == pytest.approx(v, rel=1e-9), k
+    # the cold curve at the points the a_i were fitted on (the Vinet image, rho0c..3 rho0c)
+    cs = doc["inputs"]["cold_shape"]
+    rho = np.linspace(*cs["x_range"], cs["points"])[1:] * eos.rho0c
+    np.testing.assert_allclose(refit.cold(rho)[0], eos.cold(rho)[0], rtol=REFIT_RTOL, atol=0)
+    # the whole EoS over the range the scenes use (relative to |P|, at least 1 GPa: P crosses zero)
+    R, E = np.meshgrid(np.linspace(0.75, 2.0, 26) * RHO0, np.linspace(0.0, 100.0, 21), indexing="ij")
+    P0, P1 = eos.pressure(R, E), refit.pressure(R, E)
+    assert np.max(np.abs(P1 - P0) / np.maximum(np.abs(P0), 1.0)) < REFIT_RTOL
+    # the residual table: every target's achieved value, the Hugoniot pressures at the paper's states
+    # among them (P(rho0, e_ref) is 0 to round-off: absolute, GPa)
+    assert [r["target"] for r in report["rows"]] == [r["target"] for r in doc["residuals"]]
+    for got, want in zip(report["rows"], doc["residuals"]):
+        if want["target"].startswith("P("):
+            assert abs(got["got"] - want["got"]) < 1e-9, got["target"]
+        else:
+            assert got["got"] == pytest.approx(want["got"], rel=REFIT_RTOL), got["target"]
+    for rho_k, _ in de.PAPER_STATES:
+        assert hugoniot_at_density(refit, rho_k).P_GPa == pytest.approx(
+            hugoniot_at_density(eos, rho_k).P_GPa, rel=REFIT_RTOL)
+    # and the fit's one free number, to the same allowance (2e-6, see REFIT_RTOL)
+    assert report["fit"]["bprime_vinet"] == pytest.approx(doc["fit"]["bprime_vinet"], abs=2e-6)
+    assert doc["generated_by"] == "tishock eos fit"
     for name, item in doc["inputs"].items():
         assert "value" in item and item.get("source"), name
     for name in ("rho0", "B", "Bprime", "gamma0c", "E_sub", "paper_states"):
@@ -249,14 +298,14 @@ def test_stored_set_is_reproduced_by_the_fit(eos):
 # ---- a scene chooses the EoS ------------------------------------------------------------------
 
 def test_diamond_material_choice():
-    gmg = de.diamond_material("generalized_mg")
-    lin = de.diamond_material("linear_usup")
+    gmg = materials.diamond_material("generalized_mg")
+    lin = materials.diamond_material("linear_usup")
     assert gmg.eos.kind == "generalized_mg" and lin.eos.kind == "linear_usup"
     assert gmg.rho0 == lin.rho0 == RHO0
     assert gmg.has_strength and lin.has_strength
     B_g = float(gmg.eos.bulk_modulus())
     B_l = float(RHO0 * lin.eos.state(RHO0, 0.0)[1])
     assert B_g == pytest.approx(B_l, rel=1e-6)  # both 481 GPa at rest
-    with pytest.raises(ValueError, match=r"eos='tillotson' is not allowed; choose one of generalized_mg, linear_usup"):
-        de.diamond_material("tillotson")
+    with pytest.raises(ValueError, match=r"eos='tillotson' is not allowed; choose one of linear_usup, generalized_mg"):
+        materials.diamond_material("tillotson")
 

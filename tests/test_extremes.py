@@ -8,7 +8,6 @@ resolves the 200 um column (measured below, ``test_coarsest_spacing_that_resolve
 
 from __future__ import annotations
 
-import csv
 import math
 from dataclasses import dataclass
 
@@ -18,7 +17,7 @@ import pytest
 from conftest import use_runtime
 from tishock import ablator
 from tishock import diagnostics as dg
-from tishock import exact
+from tishock import exact, io
 from tishock import materials as M
 from tishock.particles import ParticleSet
 from tishock.run import hel_velocity_kms, run_scene
@@ -29,12 +28,12 @@ from tishock.simulation import Simulation, SolverOptions
 D_RESOLVED_UM = 0.5
 
 #: the 1D column at 6e12 W/cm^2, D = 0.1 um (twice the paper's), cfl 0.3, the scene's defaults
-#: otherwise, to 8 ns (6081 steps, about a minute on 2 cores): the fine reference the coarse runs
-#: are compared with (its summary.json)
+#: otherwise, to 8 ns (6123 steps, about half a minute on 2 cores): the fine reference the coarse
+#: runs are compared with (its summary.json, measured with this release's code)
 FINE_6E12 = {
-    "plastic_u_5ns_kms": 3.362, "plastic_u_8ns_kms": 2.036,
+    "plastic_u_5ns_kms": 3.420, "plastic_u_8ns_kms": 2.055,
     "precursor_u_8ns_kms": 1.289, "precursor_rho_8ns_gcc": 3.764,
-    "plastic_y_5ns_um": 59.48, "plastic_y_8ns_um": 108.88,
+    "plastic_y_5ns_um": 59.58, "plastic_y_8ns_um": 108.82,
 }
 
 DIAMOND = M.get("diamond")
@@ -69,25 +68,6 @@ def free_fields(sim) -> dict:
 def von_mises_ratio_1d(fields: dict, Y_GPa: float) -> float:
     """Largest sigma_e / Y of a 1D sample (uniaxial strain: sigma_e = 3/2 |S_xx|); 1 = yielding."""
     return float(np.max(1.5 * np.abs(np.reshape(fields["S"], (len(fields["rho"]), -1))[:, 0])) / Y_GPa)
-
-
-def read_fronts(run_dir) -> dict[str, np.ndarray]:
-    """fronts.csv of a run folder as arrays (NaN where a front was not found)."""
-    d = np.genfromtxt(run_dir / "fronts.csv", delimiter=",", names=True)
-    return {"t_ns": d["t_ns"], "elastic_um": d["y_elastic_um"], "plastic_um": d["y_plastic_um"]}
-
-
-def read_gauges(run_dir, kind: str) -> dict[float, dict[str, np.ndarray]]:
-    """gauges.csv of a run folder: {y0_um: {quantity: history}} for the fixed or Lagrangian gauges."""
-    out: dict[float, dict[str, list]] = {}
-    with open(run_dir / "gauges.csv") as fh:
-        for row in csv.DictReader(fh):
-            if row["kind"] != kind:
-                continue
-            g = out.setdefault(float(row["y0_um"]), {q: [] for q in ("t_ns", "u_kms", "P_GPa", "sigma_yy_GPa")})
-            for q in g:
-                g[q].append(float(row[q]) if row[q] != "" else math.nan)
-    return {y: {q: np.array(v) for q, v in g.items()} for y, g in out.items()}
 
 
 def waves_at(summary: dict) -> dict[float, dict]:
@@ -132,7 +112,7 @@ def run_column(out, **scene) -> ColumnRun:
     start = sim.energy_books()
     summary = run_scene(sim, out, overwrite=True, **QUIET)
     f = free_fields(sim)
-    return ColumnRun(summary, books_error(sim, start), f, read_fronts(out), out, sim.steps,
+    return ColumnRun(summary, books_error(sim, start), f, io.read_fronts(out / "fronts.csv"), out, sim.steps,
                      (float(f["rho"].min()), float(f["rho"].max())))
 
 
@@ -183,14 +163,14 @@ def test_lowest_intensity_is_one_elastic_wave(columns):
     run = columns(**LOWEST)
     assert_all_finite(run.fields)
     assert all(w["plastic"] is None for w in run.summary["waves"])
-    assert np.all(np.isnan(run.fronts["plastic_um"]))
-    fixed = read_gauges(run.out, "fixed")
+    assert np.all(np.isnan(run.fronts["y_plastic_um"]))
+    fixed = io.read_gauges(run.out / "gauges.csv", "fixed")
     ys, ts, peaks = gauge_arrivals(fixed)
     V, _ = dg.fit_speed(ts, ys)
     u_peak = float(np.max(peaks))
     ex = exact.elastic_plastic_piston(DIAMOND, u_peak)
     assert ex.plastic is None and u_peak < 0.5 * HEL.u_kms
-    lag = read_gauges(run.out, "lagrangian")
+    lag = io.read_gauges(run.out / "gauges.csv", "lagrangian")
     sigma_peak = max(-np.nanmin(g["sigma_yy_GPa"]) for g in lag.values())
     S_peak = max(np.nanmax(np.abs(g["sigma_yy_GPa"] + g["P_GPa"])) for g in lag.values())
     print(f"1e11: V {V:.3f} km/s (exact {ex.precursor.V_kms:.3f}), u_peak {u_peak:.3f}, sigma_peak {sigma_peak:.2f} "
@@ -225,7 +205,7 @@ OVERDRIVEN = {
 def overdriven_until_ns(fronts: dict) -> float:
     """The last sample at which the plastic front (local speed over +-0.5 ns) runs at least as fast
     as the HEL precursor (19.12 km/s); the plastic front's first sample if it never does."""
-    t, yp = fronts["t_ns"], fronts["plastic_um"]
+    t, yp = fronts["t_ns"], fronts["y_plastic_um"]
     V = dg.local_speeds(t, yp)
     fast = np.flatnonzero(np.isfinite(V) & (V >= HEL.V_kms))
     return float(t[fast[-1]]) if len(fast) else float(t[np.flatnonzero(np.isfinite(yp))[0]])
@@ -233,7 +213,7 @@ def overdriven_until_ns(fronts: dict) -> float:
 
 def front_gap_um(fronts: dict) -> np.ndarray:
     """Distance from the plastic to the elastic front at each sample (0 where only one is reported)."""
-    ye, yp = fronts["elastic_um"], fronts["plastic_um"]
+    ye, yp = fronts["y_elastic_um"], fronts["y_plastic_um"]
     return np.where(np.isfinite(ye) & np.isfinite(yp), ye - yp, np.where(np.isfinite(yp), 0.0, np.nan))
 
 
@@ -300,8 +280,8 @@ def test_no_strength_is_one_hydrodynamic_shock(columns):
     measured +0.05, +1.6, +1.8 % at 3, 5, 8 ns); energy books under 8e-4 (measured 2.6e-4)."""
     run = columns(**COLUMN_6E12, Y_GPa=0.0)
     assert_all_finite(run.fields)
-    assert np.all(np.isnan(run.fronts["elastic_um"]))
-    assert np.count_nonzero(np.isfinite(run.fronts["plastic_um"])) > 50
+    assert np.all(np.isnan(run.fronts["y_elastic_um"]))
+    assert np.count_nonzero(np.isfinite(run.fronts["y_plastic_um"])) > 50
     eos = DIAMOND.eos
     for w in run.summary["waves"]:
         assert w["elastic"] is None and w["plastic"] is not None, w
@@ -337,8 +317,9 @@ def test_very_large_strength_is_one_elastic_wave():
     (peak 5.9 km/s) makes one elastic shock and no plastic wave: from its peak to its foot u only
     falls (no precursor plateau); between 3 and 5 ns it runs at the exact elastic shock speed for
     its peak u (within 3 %) and carries the elastic jump sigma = rho0 V u (within 3 %); energy
-    books under 5e-4 (measured 1.3e-4). (Run directly: the scene's trimming and run_scene need
-    the HEL, which does not exist here; see the xfail below.)"""
+    books under 5e-4 (measured 1.3e-4). (Run directly, to sample the front every 0.25 ns; that such a
+    material also runs as a scene, through run_scene, whose trimming has no HEL to go by and keeps
+    the whole sample, is the next test, test_very_large_strength_runs_as_a_scene.)"""
     use_runtime("f64")
     sim = diamond.setup(diamond.DiamondScene(dim=1, **BIG_Y))
     mat = sim.materials[0]
@@ -407,7 +388,7 @@ def run_free_surface(sample_ns: float = 0.1, **scene) -> FreeSurfaceRun:
     use_runtime("f64")
     scene = dict(dict(D_um=D_RESOLVED_UM, trim=False, output_times_ns=()), **scene)
     sim = diamond.setup(diamond.DiamondScene(dim=1, **scene))
-    L = sim.scene.length_um
+    L = sim.scene.axis_length_um
     f = sim.fields()
     free = np.flatnonzero(f["drive"] < 0)
     rear = free[np.argmax(f["x"][free, 0])]
@@ -618,9 +599,9 @@ def resolves(dev: dict) -> bool:
 def test_coarsest_spacing_that_resolves_the_column(columns):
     """D = 0.5 um resolves the 200 um column at 6e12 W/cm^2 (RESOLVED against the D = 0.1 um run)
     and D = 1 um, the next coarser of D = 0.25, 0.5, 1, 2, 4 um, does not (its plastic particle
-    velocity at 5 ns is 14.5 % low and its precursor 4 % slow: the front and the unloading behind
-    it span too few particles; at 0.5 um: -8.0 % and -1.2 %); the deviation shrinks as D does.
-    Energy books under 3e-4 at D = 0.5 (measured 9e-5)."""
+    velocity at 5 ns is 11.8 % low and its plastic front 2.6 um ahead at 8 ns: the front and the
+    unloading behind it span too few particles; at 0.5 um: -5.8 % and 1.5 um); the deviation
+    shrinks as D does. Energy books under 3e-4 at D = 0.5 (measured 9.9e-5)."""
     fine = columns(**COLUMN_6E12, D_um=D_RESOLVED_UM)
     coarse = columns(**COLUMN_6E12, D_um=2 * D_RESOLVED_UM)
     dev_fine, dev_coarse = column_deviations(fine), column_deviations(coarse)

@@ -9,7 +9,7 @@ import math
 import numpy as np
 import pytest
 
-from tishock import fit, sweep
+from tishock.commands import fit, sweep
 from tishock.scenarios.diamond import DiamondScene
 
 
@@ -154,7 +154,7 @@ def test_fit_of_synthetic_fronts_recovers_the_truth(tmp_path):
 
 
 def _base_file(tmp_path):
-    from tishock.run import scene_toml
+    from tishock.io import scene_toml
 
     path = tmp_path / "base.toml"
     path.write_text(scene_toml(FIT_BASE))

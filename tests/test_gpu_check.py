@@ -3,7 +3,7 @@ slab in f32 against f64, which must agree within the script's tolerances)."""
 
 import json
 
-from tishock import gpu_check
+from tishock.commands import gpu_check
 
 
 def test_gpu_check_script_runs_and_f32_agrees_with_f64(capsys):

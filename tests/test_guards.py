@@ -12,7 +12,8 @@ import numpy as np
 import pytest
 
 from tishock import io
-from tishock.run import CHECKPOINT, SceneRun, prepare_run_dir, resume_scene, run_scene, scene_toml
+from tishock.io import scene_toml
+from tishock.run import CHECKPOINT, SceneRun, prepare_run_dir, resume_scene, run_scene
 from tishock.scenarios import diamond
 from tishock.simulation import DT_FLOOR_FRACTION, SimulationError
 
@@ -79,7 +80,8 @@ def test_guard_reports_a_grid_that_cannot_hold_the_particles(f64):
 KILLER = textwrap.dedent("""
     import os, signal, sys
     from contextlib import contextmanager
-    from tishock import io, cli
+    from tishock import io
+    from tishock.commands import cli
     target, nth = sys.argv[1], int(sys.argv[2])
     real = io.atomic_path
     seen = []
@@ -117,11 +119,11 @@ def test_kill_9_while_writing_keeps_the_previous_files_and_resumes(tmp_path, tar
         assert float(ck["sim_t_ns"]) == pytest.approx(t_last_good)
     assert io.read_pvd(run) == []  # no frame was finished (output times 3 ns on)
     assert [p.name for p in run.rglob("*.vtu")] == []
-    subprocess.run([sys.executable, "-m", "tishock.cli", "run", "resume", str(run), "--arch", "cpu", "--no-render"],
+    subprocess.run([sys.executable, "-m", "tishock.commands.cli", "run", "resume", str(run), "--arch", "cpu", "--no-render"],
                    check=True, capture_output=True, timeout=300)
     assert not list(run.rglob("*.tmp")), "stale temporary files left behind after the resume"
     ref = tmp_path / "ref"
-    subprocess.run([sys.executable, "-m", "tishock.cli", *_cli_args(ref)], check=True, capture_output=True, timeout=300)
+    subprocess.run([sys.executable, "-m", "tishock.commands.cli", *_cli_args(ref)], check=True, capture_output=True, timeout=300)
     assert json.loads((run / "summary.json").read_text()) == json.loads((ref / "summary.json").read_text())
     assert [t for t, _ in io.read_pvd(run)] == [t for t, _ in io.read_pvd(ref)] == [3.0, 4.0]  # output, end state
 

@@ -7,14 +7,12 @@ import pytest
 from tishock import exact
 from tishock.scenarios import piston
 
-from helpers import run_piston
-
 T_END_NS = 2.0
 
 
 def relative_errors(u_p, D, material="diamond"):
     sim = piston.setup(material, u_p_kms=u_p, length_um=20.0 * T_END_NS + 10.0, D_um=D, strength=None)
-    run = run_piston(sim, u_p, T_END_NS)
+    run = piston.measure(sim, u_p, T_END_NS)
     ex = exact.piston_shock(sim.materials[0].eos, u_p)
     return {
         "Us": run.speed_kms / ex.Us_kms - 1,
@@ -32,11 +30,14 @@ def test_piston_matches_rankine_hugoniot_and_converges(f64, u_p, material):
     coarse = relative_errors(u_p, 0.1, material)
     fine = relative_errors(u_p, 0.05, material)
     print(f"{material} u_p={u_p}: D=0.1 {coarse}\n        D=0.05 {fine}")
-    for q in ("Us", "rho", "P", "e"):  # the issue asks 2 %; the scheme gives < 0.25 % (measured)
-        assert abs(coarse[q]) < 0.005, (q, coarse)
-        assert abs(fine[q]) < 0.005, (q, fine)
+    # the issue asks 2 %, the README says 0.2 %: measured at most 0.16 % (P at 6 km/s: +0.158 % with
+    # the linear Us-up EoS, +0.141 % with the generalized MG, at both D; every other error < 0.08 %)
+    for q in ("Us", "rho", "P", "e"):
+        assert abs(coarse[q]) < 0.0025, (q, coarse)
+        assert abs(fine[q]) < 0.0025, (q, fine)
     # halving D does not make the state worse: at D = 0.1 um the errors are already at their
-    # D-independent floor (P +0.09 % at 6 km/s, both EoS; < 0.003 % at 2 km/s)
+    # D-independent floor (P +0.16 % / +0.14 % at 6 km/s at both D; at 2 km/s P < 0.002 %, e 0.06 %
+    # at D = 0.1 and 0.0006 % at 0.05)
     fine_total, coarse_total = sum(abs(v) for v in fine.values()), sum(abs(v) for v in coarse.values())
     assert fine_total < 1.05 * coarse_total + 1e-4
 

@@ -1,13 +1,16 @@
 """Pictures: binning, off-screen pyvista maps (no display needed), render_run on a run folder, and
 the matplotlib plots. Synthetic numpy data only; each picture is checked for content by its pixels."""
 
+import os
 import time
 
 import numpy as np
 import pytest
+import pyvista as pv
 from matplotlib.image import imread
 
 from tishock import io, render
+from tishock.commands import render as render_command
 from tishock.diagnostics import Profile
 
 LIME = np.array([0.0, 1.0, 0.0])
@@ -44,21 +47,19 @@ def test_bin_to_image_known_means():
     np.testing.assert_array_equal(img, want)
 
 
-def test_bin_to_image_2_4M_particles_fast():
+def test_bin_to_image_2_4M_particles():
+    """The paper's slab size (2.4 M particles onto 0.5 um pixels): every pixel gets the mean of its
+    own particles. (How fast belongs to the benchmark, not here.)"""
     rng = np.random.default_rng(1)
     n = 2_400_000
     x, y = rng.uniform(0, 630, n), rng.uniform(0, 240, n)
     values = np.floor(x / 0.5) + 1000 * np.floor(y / 0.5)  # constant inside each 0.5 um pixel
-    t0 = time.perf_counter()
     img = render.bin_to_image(x, y, values, (0, 630, 0, 240), 0.5)
-    dt = time.perf_counter() - t0
-    print(f"\nbin_to_image: {n} particles onto {img.shape[1]} x {img.shape[0]} pixels in {dt:.3f} s")
     assert img.shape == (480, 1260)
     iy, ix = np.mgrid[0:480, 0:1260]
     ok = np.isfinite(img)
     assert ok.mean() > 0.95
     np.testing.assert_array_equal(img[ok], (ix + 1000 * iy)[ok])
-    assert dt < 10.0
 
 
 @pytest.mark.parametrize("extent, pixel, match", [
@@ -72,10 +73,35 @@ def test_bin_to_image_refuses_bad_grids(extent, pixel, match):
         render.bin_to_image([0.5], [0.5], [1.0], extent, pixel)
 
 
+#: VTK's OpenGL window classes that render without a display, and the X one (with DISPLAY set)
+OFFSCREEN_WINDOWS = ("vtkEGLRenderWindow", "vtkOSMesaOpenGLRenderWindow")
+X_WINDOW = "vtkXOpenGLRenderWindow"
+
+
 def test_offscreen_backend_found():
+    """offscreen_backend() names a window class VTK renders off screen with, and this process does
+    render with it: a red plane on black, drawn into a 120 x 80 window, comes back as a 120 x 80
+    picture, red in the middle and black at the edge."""
     name = render.offscreen_backend()
     print(f"\nVTK renders with: {name}")
-    assert name.startswith("X") or name.endswith("RenderWindow")
+    with_display = bool(os.environ.get("DISPLAY"))
+    if with_display:
+        assert name == f"X (DISPLAY={os.environ['DISPLAY']})"
+    else:
+        assert name in OFFSCREEN_WINDOWS
+    plotter = pv.Plotter(off_screen=True, window_size=(120, 80))
+    try:
+        plotter.set_background("black")
+        plotter.add_mesh(pv.Plane(i_size=10.0, j_size=10.0), color="red", lighting=False)
+        plotter.view_xy()
+        img = plotter.screenshot(return_img=True)
+        window = plotter.ren_win.GetClassName()
+    finally:
+        plotter.close()
+    assert window == (X_WINDOW if with_display else name)  # the class found is the one this process uses
+    assert img.shape == (80, 120, 3)
+    assert tuple(img[40, 60]) == (255, 0, 0)  # the plane, unlit: pure red
+    assert tuple(img[40, 1]) == (0, 0, 0)  # the background beside it (the plane is fitted to the height)
 
 
 def test_render_map_is_not_blank_and_draws_fronts(tmp_path):
@@ -140,7 +166,7 @@ def test_render_run_writes_one_png_per_frame(tmp_path):
 
 def test_render_command_options_and_errors(tmp_path, capsys):
     make_run(tmp_path, n_frames=2)
-    assert render.main([str(tmp_path), "--field", "rho_gcc", "--clim", "3.4", "3.6", "--crop", "0", "80", "0", "40",
+    assert render_command.main([str(tmp_path), "--field", "rho_gcc", "--clim", "3.4", "3.6", "--crop", "0", "80", "0", "40",
                         "--pixel-um", "1"]) == 0
     assert "wrote 2 renders" in capsys.readouterr().out
     assert sorted(p.name for p in (tmp_path / "renders").iterdir()) == ["rho_gcc_0000.png", "rho_gcc_0001.png"]
@@ -151,7 +177,7 @@ def test_render_command_options_and_errors(tmp_path, capsys):
     with pytest.raises(ValueError, match="crop"):
         render.render_run(tmp_path, crop=(50, 10, 0, 40))
     with pytest.raises(SystemExit):
-        render.main([str(tmp_path), "--crop", "50", "10", "0", "40"])
+        render_command.main([str(tmp_path), "--crop", "50", "10", "0", "40"])
     with pytest.raises(ValueError, match="no frames"):
         render.render_run(tmp_path / "empty")
 
@@ -164,13 +190,13 @@ def test_render_run_refuses_1d_runs(tmp_path):
 
 def test_read_fronts_and_matching_time(tmp_path):
     make_run(tmp_path, n_frames=1)
-    fronts = render.read_fronts(tmp_path / "fronts.csv")
+    fronts = io.read_fronts(tmp_path / "fronts.csv")
     assert np.isnan(fronts["y_plastic_um"][0]) and fronts["y_elastic_um"][2] == 25.0
     assert render.fronts_at(fronts, 0.5) == {"elastic": 15.0, "plastic": 8.0}
     assert render.fronts_at(fronts, 0.7) == {}
     (tmp_path / "bad.csv").write_text("t_ns,y_um\n0,1\n")
     with pytest.raises(ValueError, match="y_elastic_um"):
-        render.read_fronts(tmp_path / "bad.csv")
+        io.read_fronts(tmp_path / "bad.csv")
 
 
 def profile(t: float) -> Profile:

@@ -41,7 +41,7 @@ def test_restart_is_bit_for_bit(precision):
 
 
 def _cli(*args):
-    return [sys.executable, "-m", "tishock.cli", "run", *args, "--arch", "cpu", "--no-render"]
+    return [sys.executable, "-m", "tishock.commands.cli", "run", *args, "--arch", "cpu", "--no-render"]
 
 
 def test_sigterm_leaves_a_valid_checkpoint_and_the_run_resumes(tmp_path):
@@ -70,7 +70,7 @@ def test_sigterm_leaves_a_valid_checkpoint_and_the_run_resumes(tmp_path):
         points, fields = io.read_frame(path)
         assert len(points) > 0 and np.all(np.isfinite(fields["rho_gcc"]))
     assert not [p for p in run.rglob("*.tmp")]
-    subprocess.run([sys.executable, "-m", "tishock.cli", "run", "resume", str(run), "--arch", "cpu", "--no-render"],
+    subprocess.run([sys.executable, "-m", "tishock.commands.cli", "run", "resume", str(run), "--arch", "cpu", "--no-render"],
                    check=True, capture_output=True)
     got = json.loads((run / "summary.json").read_text())
     want = json.loads((ref / "summary.json").read_text())

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from conftest import use_runtime
-from tishock import cli, io, runtime
-from tishock.render import read_fronts
+from tishock import io, runtime
+from tishock.commands import cli
 
 #: the ablator's shock reaches the diamond at 1.73 ns at 6e12 W/cm^2 (the built-in profile table)
 DRIVE_STARTS_NS = 1.73
@@ -19,7 +19,7 @@ SCENES = {1: ["diamond-1d", "--D-um", "1.0"],
 
 @pytest.fixture
 def tishock(monkeypatch, capsys):
-    """tishock.cli.main in-process on the tests' CPU runtime: argv -> (exit code, stdout, stderr)."""
+    """tishock.commands.cli.main in-process on the tests' CPU runtime: argv -> (exit code, stdout, stderr)."""
     use_runtime("f64")  # started before init is replaced: use_runtime itself calls it
     monkeypatch.setattr(runtime, "init", lambda arch, precision, threads: runtime.current())
 
@@ -39,7 +39,7 @@ def test_a_run_of_any_end_time_writes_its_folder(tishock, tmp_path, dim, t_end_n
     assert code == 0, stderr
     summary = json.loads((out / "summary.json").read_text())
     assert summary["t_end_ns"] == pytest.approx(t_end_ns, abs=1e-9)  # the run ends on its end time
-    fronts = read_fronts(out / "fronts.csv")
+    fronts = io.read_fronts(out / "fronts.csv")
     t, y_el, y_pl = fronts["t_ns"], fronts["y_elastic_um"], fronts["y_plastic_um"]
     assert t[-1] == pytest.approx(t_end_ns, abs=1e-6) and np.all(np.diff(t) > 0)
     frames = io.read_pvd(out)

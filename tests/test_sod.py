@@ -1,9 +1,7 @@
 """Issue 2, must-show 2: Sod's shock tube against the exact solution."""
 
-import numpy as np
 import pytest
 
-from tishock import diagnostics as dg
 from tishock import exact
 from tishock.scenarios import sod
 
@@ -12,14 +10,8 @@ RIGHT = exact.GasState(0.125, 0.0, 0.1)
 
 
 def l1_density_error(n_cells):
-    sim = sod.setup(n_cells)
-    sim.run(0.2)
-    prof = dg.axis_profile(sim.fields())
-    rho_ex, u_ex, p_ex = exact.riemann_ideal_gas(prof.y_um, sim.t_ns, LEFT, RIGHT, sod.GAMMA)
-    inside = (prof.y_um > -0.4) & (prof.y_um < 0.4)
-    l1 = float(np.mean(np.abs(prof.rho_gcc[inside] - rho_ex[inside])) * 0.8)
-    star = (prof.y_um > 0.0) & (prof.y_um < 0.15)  # between the fan tail and the contact
-    return l1, float(np.median(prof.P_GPa[star])), float(np.median(prof.u_kms[star]))
+    r = sod.measure(sod.setup(n_cells))
+    return r.l1_rho, r.p_star, r.u_star
 
 
 def test_sod_l1_error_falls_with_resolution(f64):

@@ -13,7 +13,7 @@ from tishock.particles import ParticleSet
 from tishock.scenarios import piston
 from tishock.simulation import Simulation
 
-from helpers import run_piston, run_two_wave
+from helpers import run_two_wave
 
 
 def rotation(phi):
@@ -82,7 +82,7 @@ def test_elastic_wave_below_the_hel(f64):
     ex = exact.elastic_plastic_piston(mat, u_p)
     assert ex.plastic is None
     sim = piston.setup(mat, u_p_kms=u_p, length_um=45.0, D_um=0.1, strength="material")
-    run = run_piston(sim, u_p, 2.0)
+    run = piston.measure(sim, u_p, 2.0)
     print(f"elastic: V = {run.speed_kms:.4f} (c_l {c_l:.4f}, exact {ex.precursor.V_kms:.4f}), "
           f"sigma_yy = {-run.profile.sigma_yy_GPa[5]:.4f}")
     assert run.speed_kms == pytest.approx(c_l, rel=0.01)
@@ -95,15 +95,18 @@ def test_elastic_wave_below_the_hel(f64):
 
 
 CASES = {
-    # material, piston velocity, column, D, end time
-    "diamond": ("diamond", 3.0, 70.0, 0.1, 3.0),
-    "aluminium": ("aluminium", 0.5, 60.0, 0.05, 8.0),
+    # material, piston velocity, column, D, end time, relative tolerance of the states and jumps:
+    # the README's 0.03 % (diamond) and 2 % (aluminium) with a margin; measured: diamond at most
+    # 0.012 % (P1), jumps 3e-5; aluminium 1.8 % (P1 and u1 of its weak precursor, u1 = 0.034 km/s),
+    # jumps 0.16 %
+    "diamond": ("diamond", 3.0, 70.0, 0.1, 3.0, 5e-4),
+    "aluminium": ("aluminium", 0.5, 60.0, 0.05, 8.0, 0.025),
 }
 
 
 @pytest.mark.parametrize("case", sorted(CASES))
 def test_two_waves_against_the_exact_elastic_plastic_solution(f64, case):
-    name, u_p, length, D, t_end = CASES[case]
+    name, u_p, length, D, t_end, tol = CASES[case]
     mat = M.get(name)
     ex = exact.elastic_plastic_piston(mat, u_p)
     assert ex.precursor is not None and ex.plastic is not None
@@ -117,15 +120,15 @@ def test_two_waves_against_the_exact_elastic_plastic_solution(f64, case):
             "P2": ex.plastic.P_GPa}
     print(case, {k: f"{got[k]:.4f} vs {want[k]:.4f} ({got[k] / want[k] - 1:+.2%})" for k in got})
     for k in got:
-        assert got[k] == pytest.approx(want[k], rel=0.03), k
+        assert got[k] == pytest.approx(want[k], rel=tol), k
     # jump conditions across each simulated front (issue 3, must-show 4)
     rho0 = mat.rho0
     V1, u1, r1, s1 = got["V1"], got["u1"], got["rho1"], -run.precursor["sigma_yy_GPa"]
-    assert rho0 * V1 == pytest.approx(r1 * (V1 - u1), rel=0.03)
-    assert s1 == pytest.approx(rho0 * V1 * u1, rel=0.03)
+    assert rho0 * V1 == pytest.approx(r1 * (V1 - u1), rel=tol)
+    assert s1 == pytest.approx(rho0 * V1 * u1, rel=tol)
     V2, u2, r2, s2 = got["V2"], got["u2"], got["rho2"], -run.plastic["sigma_yy_GPa"]
-    assert r1 * (V2 - u1) == pytest.approx(r2 * (V2 - u2), rel=0.03)
-    assert s2 - s1 == pytest.approx(r1 * (V2 - u1) * (u2 - u1), rel=0.03)
+    assert r1 * (V2 - u1) == pytest.approx(r2 * (V2 - u2), rel=tol)
+    assert s2 - s1 == pytest.approx(r1 * (V2 - u1) * (u2 - u1), rel=tol)
 
 
 def test_paper_column_one_wave_without_strength_two_with(f64):
@@ -155,8 +158,10 @@ def test_paper_column_one_wave_without_strength_two_with(f64):
 
 def test_plane_strain_two_waves_on_a_jittered_lattice(f64):
     """2D plane strain (S_zz = -(S_xx + S_yy) in sigma_e, shear solved with rho c_t): a uniform
-    piston into a periodic slab whose particles are displaced by up to 5 % of D gives the 1D
-    two-wave states within 1 %, stays stable, and keeps the transverse velocity noise small."""
+    piston into a periodic slab whose particles are displaced by up to 5 % of D gives the exact
+    two-wave states within 1 % (measured at D = 0.2 um: at most 0.89 %, P2; u1 +0.19 %, P1 +0.37 %,
+    V1 -0.35 %, V2 +0.62 %), stays stable, and keeps the transverse velocity noise small (rms
+    0.0024 km/s, largest 0.018)."""
     u_p, D = 3.0, 0.2
     mat = M.get("diamond")
     ex = exact.elastic_plastic_piston(mat, u_p)

@@ -3,7 +3,14 @@ against the finest run, the doc with its table, plot and presets."""
 
 import pytest
 
-from tishock import tradeoffs
+from tishock.commands import tradeoffs
+
+from helpers import paper_table1
+
+
+def waves_by_time(summary: dict) -> dict:
+    """(t_ns, wave) -> state of every wave a summary reports."""
+    return {(float(w["t_ns"]), k): w[k] for w in summary["waves"] for k in ("elastic", "plastic") if w[k]}
 
 
 def test_quick_trade_study_writes_the_doc(tmp_path):
@@ -18,7 +25,22 @@ def test_quick_trade_study_writes_the_doc(tmp_path):
                                   log=lambda *a: None)  # resumed: every run is found finished
     by = {(r["axis"], r["D_um"], r["precision"], r["cfl"]): r for r in records}
     ref = by[("D", 0.5, "f64", 0.3)]
-    assert ref["reference"] and ref["state_pct"] == 0 and ref["front_um"] == 0
+    # one reference, the finest run; the others are measured against it: the D = 1 run's errors
+    # recomputed here from the two summaries (the same arithmetic on the same numbers: exact)
+    assert [r for r in records if r["reference"]] == [ref] and ref["D_um"] == min(r["D_um"] for r in records)
+    coarse = by[("D", 1.0, "f64", 0.3)]
+    a, b = waves_by_time(coarse["summary"]), waves_by_time(ref["summary"])
+    common = [k for k in a if k in b]
+    assert {t for t, _ in common} == {3.0, 5.0}  # the quick study ends at 6 ns
+    state = max(100 * abs(a[k][q] / b[k][q] - 1) for k in common for q in ("u_kms", "P_GPa"))
+    front = max(abs(a[k]["y_um"] - b[k]["y_um"]) for k in common if k[0] in tradeoffs.COMPARE_TIMES_NS)
+    assert coarse["state_pct"] == state > 0 and coarse["front_um"] == front > 0
+    # and the reference against the paper's Table 1, read here from the CSV
+    table = paper_table1()
+    ours = waves_by_time(ref["summary"])
+    table1 = max(100 * abs(ours[(t, wave)][q] / table[t][wave][q] - 1) for t, wave in ours
+                 if t in table and table[t][wave] for q in ("u_kms", "rho_gcc", "P_GPa"))
+    assert ref["table1_pct"] == pytest.approx(table1, rel=1e-12) and ref["table1_pct"] > 0
     # coarser is worse; f32 changes nothing that matters; CFL 0.6 stays as close as CFL 0.3
     assert by[("D", 2.0, "f64", 0.3)]["front_um"] > by[("D", 1.0, "f64", 0.3)]["front_um"] > 0
     assert by[("f32", 1.0, "f32", 0.3)]["state_pct"] == pytest.approx(by[("D", 1.0, "f64", 0.3)]["state_pct"], abs=0.1)
@@ -26,7 +48,8 @@ def test_quick_trade_study_writes_the_doc(tmp_path):
 
 
 def test_presets_fill_what_the_command_line_leaves_open():
-    from tishock import cli, presets
+    from tishock import presets
+    from tishock.commands import cli
 
     def parsed(*argv):
         args = cli.build_parser().parse_args(["run", *argv])

@@ -12,7 +12,8 @@ import sys
 import numpy as np
 import pytest
 
-from tishock import ablator, cli, materials, runtime
+from tishock import ablator, io, materials, runtime
+from tishock.commands import cli
 from tishock.scenarios import diamond
 from tishock.scenarios.diamond import DiamondScene
 from tishock.simulation import SolverOptions
@@ -79,14 +80,25 @@ def test_scene_refuses(options, parts):
     assert_has(refused(DiamondScene, **options), parts)
 
 
-def test_scene_limits_are_accepted():
-    """The edges of every allowed range are allowed."""
-    DiamondScene(D_um=10.0)  # 1/20 of the 200 um column
-    DiamondScene(dim=2, D_um=12.0)  # 1/20 of the 240 um depth
-    DiamondScene(Y_GPa=0.0, poisson=0.499)
-    DiamondScene(poisson=-0.999)
-    DiamondScene(cfl=CFL_MAX)
-    DiamondScene(t_end_ns=4.0)  # the default output times past 4 ns are dropped, not refused
+@pytest.mark.parametrize("options", [
+    pytest.param(dict(D_um=10.0), id="D_um=10 (1/20 of the 200 um column)"),
+    pytest.param(dict(dim=2, D_um=12.0), id="D_um=12 (2D, 1/20 of the 240 um depth)"),
+    pytest.param(dict(Y_GPa=0.0, poisson=0.499), id="Y_GPa=0, poisson=0.499"),
+    pytest.param(dict(poisson=-0.999), id="poisson=-0.999"),
+    pytest.param(dict(cfl=CFL_MAX), id="cfl=CFL_MAX"),
+])
+def test_scene_limits_are_accepted(options):
+    """The edges of every allowed range are allowed, and the scene holds them as given."""
+    scene = DiamondScene(**options)
+    for name, value in options.items():
+        assert getattr(scene, name) == value, name
+
+
+def test_default_output_times_past_the_end_are_dropped():
+    """A short end time drops the default output times past it (it does not refuse them); the
+    ones left are the defaults up to the end time."""
+    assert DiamondScene(t_end_ns=4.0).output_times_ns == (3.0,)
+    assert DiamondScene(t_end_ns=10.0).output_times_ns == (3.0, 5.0, 8.0, 10.0)
 
 
 # ------------------------------------------------------------------------------ scene (TOML file)
@@ -212,7 +224,7 @@ PROFILE_CASES = [
 def test_profile_file_refuses(tmp_path, name, text, parts):
     path = tmp_path / name
     path.write_text(text)
-    message = refused(ablator.load_profiles, path)
+    message = refused(io.load_profiles, path)
     assert message.startswith(str(path))
     assert_has(message, parts)
 
@@ -220,14 +232,14 @@ def test_profile_file_refuses(tmp_path, name, text, parts):
 def test_profile_npz_refuses(tmp_path):
     path = tmp_path / "bad.npz"
     np.savez(path, intensity_W_cm2=[1e12, 2e12], t_ns=[0.0, 1.0])
-    assert_has(refused(ablator.load_profiles, path), [str(path), "field(s) ['v_kms'] missing"])
+    assert_has(refused(io.load_profiles, path), [str(path), "field(s) ['v_kms'] missing"])
     np.savez(path, intensity_W_cm2=[1e12, 2e12], t_ns=[0.0, 2.0, 1.0], v_kms=[[0, 1, 2], [0, 2, 2]])
-    assert_has(refused(ablator.load_profiles, path), ["field t_ns at row 0, column 2", "t_ns=1.0 after t_ns=2.0"])
+    assert_has(refused(io.load_profiles, path), ["field t_ns at row 0, column 2", "t_ns=1.0 after t_ns=2.0"])
 
 
 def test_missing_profile_file(tmp_path):
     path = tmp_path / "none.csv"
-    assert_has(refused(ablator.load_profiles, path), [str(path), "no such file", ".csv, .npz"])
+    assert_has(refused(io.load_profiles, path), [str(path), "no such file", ".csv, .npz"])
 
 
 # ----------------------------------------------------------------- intensity against the table
@@ -248,8 +260,15 @@ def test_intensity_outside_the_table_needs_extrapolate(table, factor, side):
 
 
 def test_intensity_at_the_table_ends_is_accepted(table):
+    """The table's own end intensities pass the check without extrapolate (it returns, no error),
+    and the drive there is the table's own profile, not an extrapolation (a node of the
+    interpolation: weights 0 and 1, round-off only)."""
     for I in table.I_range_W_cm2:
-        DiamondScene(intensity_W_cm2=I).check_intensity(table)
+        scene = DiamondScene(intensity_W_cm2=I)
+        assert scene.check_intensity(table) is None
+        k = int(np.flatnonzero(table.I_W_cm2 == I)[0])
+        v = ablator.interface_velocity_kms(table, table.t_ns[k], I, scene.interpolation)
+        np.testing.assert_allclose(v, table.v_kms[k], rtol=1e-12, atol=1e-12)
 
 
 def test_below_the_table_the_drive_is_the_linear_scaling(table):
@@ -288,7 +307,7 @@ def test_setup_refuses_a_bad_drive_before_any_particle(tmp_path, no_particles, t
 
 @pytest.fixture
 def tishock(monkeypatch, capsys):
-    """tishock.cli.main in-process, Taichi not started: argv -> (exit code, stderr)."""
+    """tishock.commands.cli.main in-process, Taichi not started: argv -> (exit code, stderr)."""
     monkeypatch.setattr(runtime, "init", lambda *args, **kwargs: None)
 
     def run(*argv):
@@ -410,7 +429,7 @@ def test_cli_end_to_end_exit_code(tmp_path):
     scene = tmp_path / "bad.toml"
     scene.write_text("[scene]\nD_um = 0.5\npoisson = 0.5\n")
     out = tmp_path / "run"
-    done = subprocess.run([sys.executable, "-m", "tishock.cli", "run", "scene", str(scene), "--out", str(out),
+    done = subprocess.run([sys.executable, "-m", "tishock.commands.cli", "run", "scene", str(scene), "--out", str(out),
                            "--arch", "cpu"], capture_output=True, text=True, timeout=120)
     assert done.returncode == 2
     assert f"tishock: error: {scene}: poisson=0.5 is not allowed; it must be in (-1, 0.5)" in done.stderr
