@@ -247,13 +247,13 @@ def drive_starts_ns(scene: DiamondScene, table) -> float | None:
     return PistonDrive(values=v, t0_ns=0.0, dt_ns=DRIVE_SAMPLE_NS).first_motion_ns()
 
 
-def scene_info(scene: DiamondScene, table, spot_x_um: float | None) -> SceneInfo:
+def scene_info(scene: DiamondScene, table, spot_x_um: float | None, rear_face_um: float | None) -> SceneInfo:
     """What the runner needs of a diamond scene."""
     return SceneInfo(t_end_ns=scene.t_end_ns, output_times_ns=scene.output_times_ns, sample_ns=SAMPLE_NS,
                      D_um=scene.D_um, axis_length_um=scene.length_um if scene.dim == 1 else scene.depth_um,
                      spot_x_um=spot_x_um, gauges_um=scene.gauges_um, lagrangian_gauges_um=scene.lagrangian_gauges_um,
                      intensity_W_cm2=scene.intensity_W_cm2, drive_starts_ns=drive_starts_ns(scene, table),
-                     options=scene)
+                     rear_face_um=rear_face_um, options=scene)
 
 
 def setup_file(path) -> Simulation:
@@ -273,10 +273,12 @@ def setup(scene: DiamondScene | None = None, **options) -> Simulation:
     if scene.dim == 1:  # the drive first: a bad profile query fails before any particle exists
         drive = _drive(scene, table, [scene.intensity_W_cm2])
         length = min(scene.length_um, reach_um(scene, mat, drive)) if scene.trim else scene.length_um
-        sample = ParticleSet.lattice(1, [0.0], [max(int(round(length / D)), 1)], D, rho0, e0)
+        n_len = max(int(round(length / D)), 1)
+        sample = ParticleSet.lattice(1, [0.0], [n_len], D, rho0, e0)
         piston = ParticleSet.lattice(1, [-rows * D], [rows], D, rho0, e0, drive=0)
+        rear = n_len * D if length >= scene.length_um else None
         sim = Simulation(ParticleSet.concat(piston, sample), [mat], drive, opts, name="diamond_1d",
-                         scene=scene_info(scene, table, None))
+                         scene=scene_info(scene, table, None, rear))
     else:
         if scene.half_slab:  # x in [0, W/2]: the spot centre is the symmetry plane x = W/2
             nx = int(round(0.5 * scene.width_um / D))
@@ -288,9 +290,10 @@ def setup(scene: DiamondScene | None = None, **options) -> Simulation:
         drive = _drive(scene, table, ablator.spot_intensity(x_cols, scene.intensity_W_cm2, scene.R0_um, centre))
         depth = min(scene.depth_um, reach_um(scene, mat, drive)) if scene.trim else scene.depth_um
         ny = max(int(round(depth / D)), 1)
+        rear = ny * D if depth >= scene.depth_um else None
         sample = ParticleSet.lattice(2, [0.0, 0.0], [nx, ny], D, rho0, e0)
         piston = ParticleSet.lattice(2, [0.0, -rows * D], [nx, rows], D, rho0, e0, drive="column")
         boundary = dict(mirror_x_um=(0.0, nx * D)) if scene.half_slab else dict(periodic_x_um=nx * D)
         sim = Simulation(ParticleSet.concat(piston, sample), [mat], drive, opts, name="diamond_2d",
-                         scene=scene_info(scene, table, centre), **boundary)
+                         scene=scene_info(scene, table, centre, rear), **boundary)
     return sim

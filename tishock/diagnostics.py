@@ -204,3 +204,45 @@ def local_speeds(t_ns, y_um, half_window_ns: float = 0.5) -> np.ndarray:
         if np.isfinite(y[k]) and np.count_nonzero(m) >= 3:
             out[k] = fit_speed(t[m], y[m])[0]
     return out
+
+
+def free_surface_summary(t_ns, u_fs_kms, material, u_hel_kms: float, V_elastic_kms: float | None = None) -> dict:
+    """What a free-surface velocity history u_fs(t) says (the VISAR reading of a shock experiment).
+
+    - The elastic step (a material with strength): arrival where u_fs first reaches half the step
+      2 u_HEL (twice the precursor's particle velocity: the free surface doubles it); its level
+      u_fs,el the median over the middle 40 % of the step, up to the plastic arrival; the HEL from
+      it as an experiment reads it, sigma_HEL = rho0 V_el u_fs,el / 2 with the elastic wave's
+      measured speed V_el (the momentum jump of a steady elastic wave, u = u_fs/2), and by the
+      acoustic relation with c_l at rest (``sigma_HEL_acoustic_GPa``), which for diamond's HEL
+      reads 9 % low: its elastic wave runs at 19.1 km/s, c_l at rest is 17.4.
+    - The plastic arrival: where u_fs first exceeds the step by 0.1 of it + 0.1 km/s (without
+      strength, where it first reaches half its maximum).
+    None where the history does not show it.
+    """
+    t = np.asarray(t_ns, dtype=np.float64)
+    u = np.asarray(u_fs_kms, dtype=np.float64)
+    out = {"elastic_arrival_ns": None, "u_fs_elastic_kms": None, "sigma_HEL_GPa": None, "sigma_HEL_acoustic_GPa": None,
+           "plastic_arrival_ns": None, "u_fs_max_kms": float(np.max(u)) if len(u) else None}
+    if len(u) < 3 or not np.max(u) > 0.05:
+        return out
+    step = 2.0 * u_hel_kms
+    if 0.0 < step < np.inf:
+        hit = np.flatnonzero(u >= 0.5 * min(step, float(np.max(u))))
+        k_el = int(hit[0])
+        out["elastic_arrival_ns"] = float(t[k_el])
+        over = np.flatnonzero((u >= step * 1.1 + 0.1) & (np.arange(len(u)) > k_el))
+        k_end = int(over[0]) if len(over) else len(u) - 1
+        span = np.arange(k_el, k_end + 1)
+        mid = span[(t[span] >= t[k_el] + 0.3 * (t[k_end] - t[k_el])) & (t[span] <= t[k_el] + 0.7 * (t[k_end] - t[k_el]))]
+        if len(mid):
+            u_el = float(np.median(u[mid]))
+            B, G = material.moduli()
+            c_l = float(np.sqrt((B + 4.0 * G / 3.0) / material.rho0))
+            out.update(u_fs_elastic_kms=u_el, sigma_HEL_acoustic_GPa=0.5 * material.rho0 * c_l * u_el,
+                       sigma_HEL_GPa=None if V_elastic_kms is None else 0.5 * material.rho0 * V_elastic_kms * u_el)
+        if len(over):
+            out["plastic_arrival_ns"] = float(t[over[0]])
+        return out
+    out["plastic_arrival_ns"] = float(t[np.flatnonzero(u >= 0.5 * float(np.max(u)))[0]])
+    return out

@@ -11,6 +11,7 @@ Run folder (DESIGN.md, output contract)::
     RUN/frames.pvd              ParaView collection listing every frame with its time (ns)
     RUN/fronts.csv              t_ns,y_elastic_um,y_plastic_um (empty: no such front then)
     RUN/gauges.csv              t_ns,kind,y0_um,u_kms,rho_gcc,P_GPa,sigma_yy_GPa
+    RUN/free_surface.csv        t_ns,u_fs_kms: the rear free surface's velocity at every step
     RUN/summary.json            wave states and speeds, books (tishock.run.summarize)
     RUN/manifest.json           version, arch, precision, threads, particles, steps, speed, memory
     RUN/scene.toml              the resolved scene ([scene] table), from which it is set up again
@@ -539,6 +540,20 @@ def read_gauges(path, kind: str = "fixed") -> dict[float, dict[str, np.ndarray]]
             for k in g:
                 g[k].append(_float(r[k]))
     return {y: {k: np.array(v) for k, v in g.items()} for y, g in out.items()}
+
+
+FREE_SURFACE_COLUMNS = ("t_ns", "u_fs_kms")
+
+
+def write_free_surface(path, t_ns, u_fs_kms) -> Path:
+    """free_surface.csv: the rear free surface's velocity (km/s) at every step (ns)."""
+    text = ",".join(FREE_SURFACE_COLUMNS) + "\n" + "".join(f"{a:.9g},{b:.9g}\n" for a, b in zip(t_ns, u_fs_kms))
+    return atomic_write_bytes(path, text.encode())
+
+
+def read_free_surface(path) -> dict[str, np.ndarray]:
+    rows = _read_columns(path, FREE_SURFACE_COLUMNS)
+    return {c: np.array([_float(r[c]) for r in rows]) for c in FREE_SURFACE_COLUMNS}
 
 
 def read_json(path) -> dict:

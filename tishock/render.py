@@ -637,3 +637,23 @@ def plot_speeds(summary: dict, path) -> Path:
     ax.legend(fontsize=7)
     Path(path).parent.mkdir(parents=True, exist_ok=True)
     return _save(fig, path)
+
+
+def plot_free_surface(path, t_ns, u_fs_kms, summary: dict | None = None) -> Path:
+    """The rear free surface's velocity against time, with the arrivals and the elastic step of
+    :func:`tishock.diagnostics.free_surface_summary` marked. Writes a PNG."""
+    fig = _figure(7, 4.5)
+    ax = fig.subplots()
+    ax.plot(t_ns, u_fs_kms, "-", color="tab:blue", lw=1.2, label="u_fs")
+    summary = summary or {}
+    for key, colour in (("elastic_arrival_ns", FRONT_COLORS["elastic"]), ("plastic_arrival_ns", FRONT_COLORS["plastic"])):
+        if summary.get(key) is not None:
+            ax.axvline(summary[key], color=colour, ls="--", lw=0.8, label=key.replace("_", " "))
+    if summary.get("u_fs_elastic_kms") is not None:
+        ax.axhline(summary["u_fs_elastic_kms"], color="0.5", ls=":", lw=0.8,
+                   label=f"elastic step {summary['u_fs_elastic_kms']:.3g} km/s")
+    ax.set_xlabel("t (ns)")
+    ax.set_ylabel("free-surface velocity (km/s)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize="small")
+    return _save(fig, path)

@@ -74,4 +74,12 @@ def format_report(summary: dict) -> str:
     lines += [f"  plastic {vp0[0]} -> {vp1[0]} +- {vp0[1]} km/s; run: {run_pl or '-'}",
               f"  plastic front vanishes: run {summary['plastic_vanishes_ns']} ns; experiment between 10 and 12 ns "
               "at 6 TW/cm^2 (still seen at 12 ns at 7, gone at 5.9)"]
+    fs = summary.get("free_surface")
+    if fs is not None:
+        def g(v, unit):
+            return "-" if v is None else f"{v:.4g} {unit}"
+        lines += ["", "Rear free surface (free_surface.csv):",
+                  f"  elastic arrival {g(fs['elastic_arrival_ns'], 'ns')}, step u_fs {g(fs['u_fs_elastic_kms'], 'km/s')}, "
+                  f"sigma_HEL {g(fs['sigma_HEL_GPa'], 'GPa')} (acoustic, c_l at rest: {g(fs['sigma_HEL_acoustic_GPa'], 'GPa')})",
+                  f"  plastic arrival {g(fs['plastic_arrival_ns'], 'ns')}, peak u_fs {g(fs['u_fs_max_kms'], 'km/s')}"]
     return "\n".join(lines) + "\n"

@@ -41,8 +41,34 @@ def axis_profile(sim, fields: dict | None = None) -> dg.Profile:
     if sim.dim == 1:
         return dg.axis_profile(f)
     xc = sim.scene.spot_x_um
-    half = max(0.5 * AXIS_STRIP_UM, 0.6 * sim.scene.D_um)
+    half = _axis_strip_half_um(sim)
     return dg.axis_profile(f, (xc - half, xc + half))
+
+
+def _axis_strip_half_um(sim) -> float:
+    return max(0.5 * AXIS_STRIP_UM, 0.6 * sim.scene.D_um)
+
+
+class FreeSurface:
+    """The rear free surface's velocity history (what a VISAR or PDV records): the mass-weighted
+    axial velocity of the particles that start within one smoothing length h = h_factor D of the
+    rear face (on the spot axis in 2D, the axis strip), recorded after every step (dt < D/c_l)."""
+
+    def __init__(self, sim):
+        f = sim.fields()
+        axis = sim.dim - 1
+        free = f["drive"] < 0
+        near = free & (f["x"][:, axis] > sim.scene.rear_face_um - sim.options.h_factor * sim.scene.D_um)
+        if sim.dim == 2:
+            near &= np.abs(f["x"][:, 0] - sim.scene.spot_x_um) <= _axis_strip_half_um(sim)
+        self.particles = np.flatnonzero(near)
+        self.weights = f["mass"][self.particles] / np.sum(f["mass"][self.particles])
+        self.axis = axis
+        self.rows: list[tuple[float, float]] = []  # (t_ns, u_fs_kms)
+
+    def record(self, sim) -> None:
+        U = sim.state.download(["U"])["U"][self.particles, self.axis]
+        self.rows.append((sim.t_ns, float(np.dot(self.weights, U))))
 
 
 class Gauges:
@@ -177,6 +203,7 @@ class SceneRun:
         self.rows: list[tuple[float, float, float]] = []
         self.states: dict = {}
         self.gauges = Gauges(sim, self.scene.gauges_um, self.scene.lagrangian_gauges_um)
+        self.free_surface = FreeSurface(sim) if self.scene.rear_face_um is not None else None
         self.xt: list[np.ndarray] = []  # 1D: u(y) at every sample, for the x-t diagram
         self.xt_grid = np.linspace(-5.0, self.scene.axis_length_um, 800)
         self.books0 = sim.energy_books()  # energy and momentum at the start (t = 0)
@@ -189,6 +216,8 @@ class SceneRun:
         data = {f"sim_{k}": v for k, v in self.sim.checkpoint().items()}
         data["rows"] = np.array(self.rows, dtype=np.float64).reshape(-1, 3)
         data["gauge_rows"] = np.array(self.gauges.rows, dtype=np.float64).reshape(-1, 7)
+        if self.free_surface is not None:
+            data["free_surface_rows"] = np.array(self.free_surface.rows, dtype=np.float64).reshape(-1, 2)
         data["books0_energy"] = np.float64(self.books0["energy"])
         data["books0_momentum"] = np.asarray(self.books0["momentum"])
         data["checkpoint_every_ns"] = np.float64(self.checkpoint_every_ns)
@@ -211,6 +240,8 @@ class SceneRun:
             self.sim.restore({k[4:]: ck[k] for k in ck.files if k.startswith("sim_")})
             self.rows = [tuple(r) for r in ck["rows"]]
             self.gauges.rows = [tuple(r) for r in ck["gauge_rows"]]
+            if self.free_surface is not None and "free_surface_rows" in ck.files:
+                self.free_surface.rows = [tuple(r) for r in ck["free_surface_rows"]]
             self.books0 = {"energy": float(ck["books0_energy"]), "momentum": np.array(ck["books0_momentum"])}
             self.xt = list(ck["xt"]) if "xt" in ck.files else []
             if "checkpoint_every_ns" in ck.files:  # the interval the run was started with
@@ -235,7 +266,7 @@ class SceneRun:
             last_ck = sim.t_ns
             for t in self.times[self.times > sim.t_ns + 1e-9]:
                 try:
-                    sim.run(float(t))
+                    sim.run(float(t), callback=None if self.free_surface is None else self.free_surface.record)
                 except SimulationError as err:
                     have = (f"the last good checkpoint (t = {last_ck:.3f} ns) is {self.out / CHECKPOINT}"
                             if (self.out / CHECKPOINT).exists() else "no checkpoint was written yet")
@@ -276,6 +307,11 @@ class SceneRun:
         io.write_gauges(self.out / "gauges.csv", self.gauges.rows)
         summary = summarize(self.scene, sim, t_arr, y_el, y_pl, self.states)
         summary["books"] = books_summary(self.books0, sim.energy_books(), self.energy_scale)
+        if self.free_surface is not None:
+            fs = np.array(self.free_surface.rows, dtype=np.float64).reshape(-1, 2)
+            io.write_free_surface(self.out / "free_surface.csv", fs[:, 0], fs[:, 1])
+            summary["free_surface"] = dg.free_surface_summary(fs[:, 0], fs[:, 1], sim.materials[0], self.u_hel,
+                                                              summary["speeds"]["elastic_kms"])
         io.write_json_atomic(self.out / "summary.json", summary)
         rt = current()
         io.write_manifest(self.out, arch=rt.arch, precision=rt.precision, threads=rt.threads, particles=sim.n,
@@ -287,6 +323,12 @@ class SceneRun:
             if not profiles and self.end_profile is not None:
                 profiles = [(sim.t_ns, self.end_profile)]
             _pictures(self.out, sim, t_arr, y_el, y_pl, profiles)
+            if self.free_surface is not None and len(self.free_surface.rows) >= 2:
+                from tishock import render
+
+                fs = np.array(self.free_surface.rows)
+                render.plot_free_surface(self.out / "renders" / "free_surface.png", fs[:, 0], fs[:, 1],
+                                         summary["free_surface"])
             if len(self.xt) >= 2:
                 from tishock import render
 
@@ -335,7 +377,11 @@ def summarize(scene, sim, t, y_el, y_pl, states) -> dict:
     V_el = dg.local_speeds(t, y_el)
     V_pl = dg.local_speeds(t, y_pl)
     have_el = np.isfinite(y_el)
-    elastic_speed = dg.fit_speed(t[have_el], y_el[have_el])[0] if np.count_nonzero(have_el) >= 3 else None
+    travelling = have_el.copy()  # the precursor before it meets the rear free surface (10 D short of it)
+    if scene.rear_face_um is not None:
+        travelling &= y_el < scene.rear_face_um - 10 * scene.D_um
+    elastic_speed = (dg.fit_speed(t[travelling], y_el[travelling])[0] if np.count_nonzero(travelling) >= 3
+                     else None)
     existed = np.flatnonzero(np.isfinite(y_pl))
     vanish = None
     if len(existed) and existed[-1] < len(t) - 1 and np.any(have_el[existed[-1] + 1:]):

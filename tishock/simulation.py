@@ -108,6 +108,8 @@ class SceneInfo:
     lagrangian_gauges_um: tuple[float, ...] = ()  # gauges riding the particles that start at these y
     intensity_W_cm2: float | None = None
     drive_starts_ns: float | None = None  # when the drive first moves the sample's face
+    rear_face_um: float | None = None  # the sample's rear free surface (axis position at t = 0); None
+    # where the sample was cut short of it (trimmed: no wave reaches it by the end time)
     options: object = field(default=None, compare=False)  # the scene's description (a dataclass)
 
     def __post_init__(self):

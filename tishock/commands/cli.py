@@ -51,7 +51,8 @@ def _material_name(text: str) -> str:
 
 #: the fields (of DiamondScene, and the run folder) the diamond commands' options set, and those options
 FLAGS = {"intensity_W_cm2": "--intensity", "D_um": "--D-um", "t_end_ns": "--t-end-ns", "Y_GPa": "--Y-GPa",
-         "width_um": "--width-um", "depth_um": "--depth-um", "extrapolate": "--extrapolate", "out": "--out"}
+         "width_um": "--width-um", "depth_um": "--depth-um", "length_um": "--length-um",
+         "extrapolate": "--extrapolate", "out": "--out"}
 
 
 def _in_flags(err: ValueError, options) -> ValueError:
@@ -166,7 +167,11 @@ def build_parser() -> argparse.ArgumentParser:
                          help="v_P(t, I) between the table's intensities (default arrival-aligned)")
         if dim == 2:
             dia.add_argument("--width-um", type=_positive_float, default=630.0)
-            dia.add_argument("--depth-um", type=_positive_float, default=240.0)
+            dia.add_argument("--depth-um", type=_positive_float, default=240.0,
+                             help="sample thickness along the shock (default 240 um; the experiment's target: 210)")
+        else:
+            dia.add_argument("--length-um", type=_positive_float, default=200.0,
+                             help="sample thickness along the shock (default 200 um)")
         dia.add_argument("--out", default=None, help="run folder (default runs/diamond_<dim>d_<I>)")
         dia.add_argument("--overwrite", action="store_true", help="replace an existing run folder")
         dia.add_argument("--resume", metavar="RUN_DIR", default=None,
@@ -253,7 +258,7 @@ def diamond_scene(args):
     else:
         base = None
         dim = 1 if args.scene == "diamond-1d" else 2
-        extra = {"width_um": args.width_um, "depth_um": args.depth_um} if dim == 2 else {}
+        extra = {"width_um": args.width_um, "depth_um": args.depth_um} if dim == 2 else {"length_um": args.length_um}
         options = dict(dim=dim, intensity_W_cm2=args.intensity, D_um=args.D_um, t_end_ns=args.t_end_ns,
                        Y_GPa=args.Y_GPa, eos=args.eos, profiles=args.profiles, extrapolate=args.extrapolate,
                        interpolation=args.interpolation, **extra)
