@@ -240,8 +240,7 @@ def _drive(scene: DiamondScene, table, I_columns) -> PistonDrive:
 def drive_starts_ns(scene: DiamondScene, table) -> float | None:
     """When the ablator's shock first moves the sample's face at the peak intensity (the drive's
     first sample above 1e-3 km/s, searched over the table's whole time range)."""
-    t_last = max(float(np.max(t)) for t in table.t_ns)
-    t = np.arange(0.0, t_last, DRIVE_SAMPLE_NS)
+    t = np.arange(0.0, table.t_span_ns[1], DRIVE_SAMPLE_NS)
     v = ablator.interface_velocity_kms(table, t[None, :], np.array([[scene.intensity_W_cm2]]),
                                        scene.interpolation, scene.extrapolate)
     return PistonDrive(values=v, t0_ns=0.0, dt_ns=DRIVE_SAMPLE_NS).first_motion_ns()

@@ -61,14 +61,15 @@ class FreeSurface:
         near = free & (f["x"][:, axis] > sim.scene.rear_face_um - sim.options.h_factor * sim.scene.D_um)
         if sim.dim == 2:
             near &= np.abs(f["x"][:, 0] - sim.scene.spot_x_um) <= _axis_strip_half_um(sim)
-        self.particles = np.flatnonzero(near)
-        self.weights = f["mass"][self.particles] / np.sum(f["mass"][self.particles])
-        self.axis = axis
+        from tishock.kernels.probes import WeightedVelocity
+
+        particles = np.flatnonzero(near)
+        # summed where the particles live: a step reads back one number, not the whole state
+        self.probe = WeightedVelocity(particles, f["mass"][particles] / np.sum(f["mass"][particles]), axis)
         self.rows: list[tuple[float, float]] = []  # (t_ns, u_fs_kms)
 
     def record(self, sim) -> None:
-        U = sim.state.download(["U"])["U"][self.particles, self.axis]
-        self.rows.append((sim.t_ns, float(np.dot(self.weights, U))))
+        self.rows.append((sim.t_ns, self.probe.value(sim.state.U)))
 
 
 class Gauges:
