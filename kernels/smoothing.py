@@ -21,12 +21,16 @@ def cubic_spline_sigma(dim: int) -> float:
     return {1: 2.0 / 3.0, 2: 10.0 / (7.0 * math.pi), 3: 1.0 / math.pi}[dim]
 
 
-def cubic_spline(r, h, dim: int):
-    """W(r, h) = sigma/h^dim * {1 - 3/2 q^2 + 3/4 q^3 (q < 1); (2 - q)^3/4 (1 <= q < 2); 0}."""
-    q = r / h
+def cubic_spline_shape(q):
+    """w(q) = W h^dim / sigma = (2 - q)^3/4 - (1 - q)^3 (terms where positive): the kernel's shape."""
     a = ops.maximum(2.0 - q, 0.0)
     b = ops.maximum(1.0 - q, 0.0)
-    return cubic_spline_sigma(dim) / h ** dim * (0.25 * a * a * a - b * b * b)
+    return 0.25 * a * a * a - b * b * b
+
+
+def cubic_spline(r, h, dim: int):
+    """W(r, h) = sigma/h^dim * {1 - 3/2 q^2 + 3/4 q^3 (q < 1); (2 - q)^3/4 (1 <= q < 2); 0}."""
+    return cubic_spline_sigma(dim) / h ** dim * cubic_spline_shape(r / h)
 
 
 def cubic_spline_dwdr_abs(r, h, dim: int):

@@ -72,6 +72,7 @@ import taichi as ti
 from . import eos as eos_formulas
 from . import riemann, smoothing
 from . import strength as strength_formulas
+from . import tension
 from .grid import CellGrid
 
 #: solver status bits (the grid's is 1)
@@ -118,6 +119,8 @@ class SolverConfig:
     mirror_x: tuple[float, float] | None = None  # symmetry planes x = a, b (um) bounding the domain, 2D only
     continuity: str = "average"  # velocity in theta_dot and L: "average" or "contact" (see module doc)
     drive_mode: str = "velocity"  # the piston table holds velocities (km/s) or pressures (GPa)
+    artificial_stress: float = 0.0  # eps of the artificial stress against the tensile instability (0: none)
+    spall: bool = False  # a material has a spall strength: particles fail (the ``failed`` flag)
 
 
 @ti.data_oriented
@@ -125,7 +128,7 @@ class ContactSPH:
     """The physics step over a :class:`ParticleState`: EoS, contact fluxes, deviator, integrator."""
 
     def __init__(self, state, config: SolverConfig, eos_params: np.ndarray, strength_params: np.ndarray,
-                 p_min: np.ndarray, drive_values: np.ndarray, drive_t0_ns: float, drive_dt_ns: float, drive_probe: np.ndarray,
+                 tension_limits: np.ndarray, drive_values: np.ndarray, drive_t0_ns: float, drive_dt_ns: float, drive_probe: np.ndarray,
                  grid_capacity: int):
         for kind in config.eos_kinds:
             if kind not in EOS_FORMULAS:
@@ -149,10 +152,15 @@ class ContactSPH:
         padded[:, : eos_params.shape[1]] = eos_params
         self.mat_eos.from_numpy(padded.astype(_np(real)))
         self.mat_str.from_numpy(np.asarray(strength_params, dtype=_np(real)).reshape(self.n_mat, 4))
-        self.mat_pmin = ti.field(real, self.n_mat)  # pressure floor of each material
-        self.mat_pmin.from_numpy(np.maximum(np.asarray(p_min, dtype=np.float64)[:, 0], -1e30).astype(_np(real)))
-        self.mat_c2_floor = ti.field(real, self.n_mat)  # sound-speed floor (cavitating fluids only)
-        self.mat_c2_floor.from_numpy(np.asarray(p_min, dtype=np.float64)[:, 1].astype(_np(real)))
+        # per material (rows of tension_limits): pressure floor, squared-sound-speed floor
+        # (cavitating fluids only) and spall strength (GPa; 1e30: none)
+        limits = np.asarray(tension_limits, dtype=np.float64).reshape(self.n_mat, 3)
+        self.mat_pmin = ti.field(real, self.n_mat)
+        self.mat_pmin.from_numpy(np.maximum(limits[:, 0], -1e30).astype(_np(real)))
+        self.mat_c2_floor = ti.field(real, self.n_mat)
+        self.mat_c2_floor.from_numpy(limits[:, 1].astype(_np(real)))
+        self.mat_spall = ti.field(real, self.n_mat)
+        self.mat_spall.from_numpy(np.minimum(limits[:, 2], 1e30).astype(_np(real)))
         table = np.atleast_2d(np.asarray(drive_values, dtype=np.float64))
         if table.shape[1] < 2:
             table = np.repeat(table, 2, axis=1)
@@ -280,11 +288,43 @@ class ContactSPH:
             if ti.static(self.cfg.strength):
                 sp = self.mat_str[m]
                 self.s.G[i] = strength_formulas.shear_modulus(rho * c2, sp[0], sp[1], sp[2])
+            if ti.static(self.cfg.spall):
+                self.fail_in_tension(i)
             D = self.spacing(i)
             ti.atomic_max(self.D_max[None], D)
             ti.atomic_min(self.dt_min[None], self.cfg.cfl * self.cfg.h_factor * D / self.longitudinal_speed(i))
         if self.support * self.D_max[None] > self.grid.cell_size[None]:
             self.status[None] |= CELL_TOO_SMALL
+
+    @ti.func
+    def fail_in_tension(self, i):
+        """Spall (module tension): a sample particle whose largest principal stress exceeds its
+        material's spall strength fails for good; a failed one has no deviator, no shear modulus
+        and no tension (P >= 0), and its contacts carry no tension (:meth:`tension_floor`)."""
+        if self.s.drive[i] < 0 and self.s.failed[i] == 0:
+            sig1 = -self.s.P[i]
+            if ti.static(self.cfg.strength):
+                S = self.s.S[i]
+                if ti.static(self.dim == 1):
+                    sig1 = tension.largest_principal_uniaxial(self.s.P[i], S[0])
+                else:
+                    sig1 = tension.largest_principal_plane(self.s.P[i], S[0], S[1], S[2])
+            if sig1 > self.mat_spall[self.s.mat[i]]:
+                self.s.failed[i] = 1
+        if self.s.failed[i] != 0:
+            self.s.P[i] = ti.max(self.s.P[i], 0.0)
+            if ti.static(self.cfg.strength):
+                self.s.S[i] = ti.Vector.zero(self.real, self.s.n_S)
+                self.s.G[i] = 0.0
+
+    @ti.func
+    def tension_floor(self, i):
+        """The pressure below which particle i cannot pull: its material's floor (cavitation),
+        0 once it has failed (spall)."""
+        p = self.mat_pmin[self.s.mat[i]]
+        if ti.static(self.cfg.spall):
+            p = ti.select(self.s.failed[i] != 0, ti.max(p, 0.0), p)
+        return p
 
     # ---- the contact fluxes ----------------------------------------------------------------
     @ti.func
@@ -330,6 +370,7 @@ class ContactSPH:
             Di = self.spacing(i)
             Zi = rho_i * self.longitudinal_speed(i)
             sig_i = self.stress(i)
+            R_i = self.artificial_stress(sig_i)
             Zti = ti.cast(0.0, self.real)
             if ti.static(self.cfg.strength):
                 Zti = ti.sqrt(rho_i * self.s.G[i])
@@ -337,6 +378,7 @@ class ContactSPH:
             acc_e = ti.cast(0.0, self.real)
             acc_L = ti.Matrix.zero(self.real, self.dim, self.dim)
             acc_B = ti.Matrix.zero(self.real, self.dim, self.dim)
+            acc_F = ti.cast(0.0, self.real)
             wall_i = ti.cast(self.s.drive[i] >= 0, self.real)
             ni = self.clamped_norm(i)
             # candidates farther than the widest possible support are dropped before any of their
@@ -350,9 +392,10 @@ class ContactSPH:
                     j = self.grid.sorted[ti.select(q < e1 - b1, b1 + q, b2 + q - (e1 - b1))]
                     d = self.grid.separation(xi, self.s.x[j])
                     if j != i and d.norm_sqr() < reach2:
-                        dB, dL, dU, de = self.pair_terms(i, j, d, self.s.U[j], self.stress(j), Ui, rho_i, Di, Zi,
-                                                         Zti, sig_i, wall_i, ni)
+                        dB, dF, dL, dU, de = self.pair_terms(i, j, d, self.s.U[j], self.stress(j), Ui, rho_i, Di,
+                                                             Zi, Zti, sig_i, R_i, wall_i, ni)
                         acc_B += dB
+                        acc_F += dF
                         acc_L += dL
                         acc_U += dU
                         acc_e += de
@@ -376,9 +419,10 @@ class ContactSPH:
                                     sig_j = self.stress(j)
                                     sig_j[0, 1] = -sig_j[0, 1]
                                     sig_j[1, 0] = -sig_j[1, 0]
-                                    dB, dL, dU, de = self.pair_terms(i, j, xj - xi, Uj, sig_j, Ui, rho_i, Di, Zi, Zti,
-                                                                     sig_i, wall_i, ni)
+                                    dB, dF, dL, dU, de = self.pair_terms(i, j, xj - xi, Uj, sig_j, Ui, rho_i, Di, Zi,
+                                                                         Zti, sig_i, R_i, wall_i, ni)
                                     acc_B += dB
+                                    acc_F += dF
                                     acc_L += dL
                                     acc_U += dU
                                     acc_e += de
@@ -386,15 +430,22 @@ class ContactSPH:
             self.s.de[i] = 2.0 / rho_i * acc_e
             L = 2.0 * self.corrected_gradient(acc_L, acc_B)
             self.s.theta_dot[i] = L.trace()
+            if ti.static(self.cfg.spall):
+                if self.s.failed[i] != 0:  # a failed particle does not stretch: the crack opens instead
+                    self.s.theta_dot[i] = ti.min(self.s.theta_dot[i], 0.0)
             self.s.kn_next[i] = acc_B.trace() / self.dim
+            if ti.static(self.cfg.artificial_stress > 0.0):
+                self.s.kf_next[i] = acc_F / ti.max(acc_B.trace(), 1e-30)
             if ti.static(self.cfg.strength):
                 self.s.dS[i] = self.deviator_rate(i, L)
 
     @ti.func
-    def pair_terms(self, i, j, d, Uj, sig_j, Ui, rho_i, Di, Zi, Zti, sig_i, wall_i, ni):
+    def pair_terms(self, i, j, d, Uj, sig_j, Ui, rho_i, Di, Zi, Zti, sig_i, R_i, wall_i, ni):
         """The contributions of neighbour j (separation d = x_j - x_i, velocity Uj, stress sig_j:
-        its own, or its mirror image's) to particle i's sums B, L, dU and de."""
+        its own, or its mirror image's) to particle i's sums B, tr(B f^n) (the artificial stress's
+        share of the normalisation), L, dU and de."""
         dB = ti.Matrix.zero(self.real, self.dim, self.dim)
+        dF = ti.cast(0.0, self.real)
         dL = ti.Matrix.zero(self.real, self.dim, self.dim)
         dU = ti.Vector.zero(self.real, self.dim)
         de = ti.cast(0.0, self.real)
@@ -409,11 +460,19 @@ class ContactSPH:
             s_wall = ti.cast(0.0, self.real)
             if ti.static(self.traction_drive):
                 s_wall = -self.drive_col_P[ti.max(self.s.drive[i], self.s.drive[j], 0)]
-            un, sn = riemann.contact_state_wall(Ui.dot(e), Uj.dot(e), e.dot(sig_i @ e), e.dot(sig_j @ e), Zi, Zj,
+            sn_i = e.dot(sig_i @ e)
+            un, sn = riemann.contact_state_wall(Ui.dot(e), Uj.dot(e), sn_i, e.dot(sig_j @ e), Zi, Zj,
                                                 wall_i, wall_j, self.traction_drive, s_wall)
             # a contact cannot pull harder than the weaker side's pressure floor allows
-            # (cavitation; no floor for materials without one)
-            sn = ti.min(sn, -ti.max(self.mat_pmin[self.s.mat[i]], self.mat_pmin[self.s.mat[j]]))
+            # (cavitation, spall; no floor for materials without one)
+            sn_pull = sn
+            sn = ti.min(sn, -ti.max(self.tension_floor(i), self.tension_floor(j)))
+            # a contact of a failed particle that would pull has opened: a free surface to each
+            # side, whose face moves as that side's own characteristic says, u_i + (s* - s_i)/Z_i
+            # (its volume changes by its own release, not by the crack's opening)
+            opened = False
+            if ti.static(self.cfg.spall):
+                opened = sn < sn_pull and self.s.failed[i] + self.s.failed[j] > 0
             U_star = un * e
             T_star = sn * e
             if ti.static(self.dim == 2):
@@ -429,12 +488,25 @@ class ContactSPH:
                                                             wall_i, wall_j, self.traction_drive, 0.0, False)
                 U_star += ut * tv
                 T_star += st * tv
+            if ti.static(self.cfg.artificial_stress > 0.0):
+                # the artificial stress (module tension): (f^n - kf_ij) (R_i + R_j)/2 . e, not
+                # across a piston contact or a failed particle's
+                f = smoothing.cubic_spline_shape(r / h) / float(smoothing.cubic_spline_shape(1.0 / self.cfg.h_factor))
+                fn = f ** tension.ARTIFICIAL_STRESS_POWER
+                dF = w * r * fn
+                on = wall_i + wall_j < 0.5
+                if ti.static(self.cfg.spall):
+                    on = on and self.s.failed[i] + self.s.failed[j] == 0
+                weight = (fn - 0.5 * (self.s.kf[i] + self.s.kf[j])) * ti.select(on, 1.0, 0.0)
+                T_star += (0.5 * weight) * ((R_i + self.artificial_stress(sig_j)) @ e)
             # the velocity of the pair's volume change and work: the contact velocity, or the pair
             # average (at a piston wall the contact's: the wall's own, or the free face's)
             U_pair = U_star
             if ti.static(self.cfg.continuity == "average"):
                 if wall_i + wall_j < 0.5:
                     U_pair = 0.5 * (Ui + Uj)
+            if opened:
+                U_pair += (Ui.dot(e) + (sn - sn_i) / Zi - U_pair.dot(e)) * e
             dUr = U_pair - Ui
             dL = w * dUr.outer_product(e)
             # two piston particles exchange nothing (the layer is rigid and prescribed; neighbouring
@@ -443,7 +515,20 @@ class ContactSPH:
             wc = w * 2.0 / (ni + self.clamped_norm(j)) * ti.select(wall_i + wall_j > 1.5, 0.0, 1.0)
             dU = wc * T_star
             de = wc * T_star.dot(dUr)
-        return dB, dL, dU, de
+        return dB, dF, dL, dU, de
+
+    @ti.func
+    def artificial_stress(self, sig):
+        """The artificial stress R of a stress sigma (``tension``; zero when switched off)."""
+        R = ti.Matrix.zero(self.real, self.dim, self.dim)
+        if ti.static(self.cfg.artificial_stress > 0.0):
+            eps = ti.static(self.cfg.artificial_stress)
+            if ti.static(self.dim == 1):
+                R[0, 0] = tension.artificial_stress_uniaxial(sig[0, 0], eps)
+            else:
+                rxx, ryy, rxy = tension.artificial_stress_plane(sig[0, 0], sig[1, 1], sig[0, 1], eps)
+                R = ti.Matrix([[rxx, rxy], [rxy, ryy]])
+        return R
 
     @ti.func
     def corrected_gradient(self, A, B):
@@ -495,6 +580,8 @@ class ContactSPH:
     def copy_norm(self):
         for i in range(self.n):
             self.s.kn[i] = self.s.kn_next[i]
+            if ti.static(self.cfg.artificial_stress > 0.0):
+                self.s.kf[i] = self.s.kf_next[i]
 
     @ti.kernel
     def save_state(self):
@@ -519,6 +606,8 @@ class ContactSPH:
                 x[0] -= L * ti.floor(x[0] / L)
             self.s.x[i] = x
             self.s.kn[i] = self.s.kn_next[i]
+            if ti.static(self.cfg.artificial_stress > 0.0):
+                self.s.kf[i] = self.s.kf_next[i]
             if self.s.drive[i] < 0:  # piston particles: prescribed velocity, state frozen
                 self.s.U[i] = a * self.s.U_n[i] + b * (self.s.U[i] + dt * self.s.dU[i])
                 # ln(rho) integrated (rho stays positive), written so that theta_dot = 0 leaves rho
@@ -530,6 +619,8 @@ class ContactSPH:
                 self.s.e[i] = a * self.s.e_n[i] + b * (self.s.e[i] + dt * self.s.de[i])
                 if ti.static(self.cfg.strength):
                     S = a * self.s.S_n[i] + b * (self.s.S[i] + dt * self.s.dS[i])
+                    if ti.static(self.cfg.spall):
+                        S *= ti.cast(self.s.failed[i] == 0, self.real)  # a failed particle has no deviator
                     self.s.S[i] = self.radial_return(i, S)
 
     # ---- bookkeeping ------------------------------------------------------------------------

@@ -15,12 +15,16 @@ DEVIATOR_NAMES = {1: ("S_xx",), 2: ("S_xx", "S_yy", "S_xy")}
 
 @ti.data_oriented
 class ParticleState:
-    """Fields of n particles. ``strength`` adds the deviator S, its rate and the shear modulus."""
+    """Fields of n particles. ``strength`` adds the deviator S, its rate and the shear modulus;
+    ``artificial_stress`` the artificial stress's share kf of the kernel normalisation (and its
+    next value); ``spall`` the failure flag."""
 
-    def __init__(self, n: int, dim: int, real, strength: bool):
+    def __init__(self, n: int, dim: int, real, strength: bool, artificial_stress: bool = False,
+                 spall: bool = False):
         if dim not in (1, 2):
             raise ValueError(f"dim={dim!r} is not allowed; tishock runs in 1 or 2 dimensions")
         self.n, self.dim, self.real, self.strength = int(n), dim, real, bool(strength)
+        self.artificial_stress, self.spall = bool(artificial_stress), bool(spall)
         self.n_S = len(DEVIATOR_NAMES[dim])
         vec = ti.types.vector(dim, real)
         svec = ti.types.vector(self.n_S, real)
@@ -37,10 +41,21 @@ class ParticleState:
             self.S, self.S_n, self.dS = (svec.field() for _ in range(3))
             self.G = ti.field(real)
             names += ["S", "S_n", "dS", "G"]
+        if self.artificial_stress:
+            self.kf, self.kf_next = ti.field(real), ti.field(real)
+            names += ["kf", "kf_next"]
+        if self.spall:
+            self.failed = ti.field(ti.i32)
+            names += ["failed"]
         for name in names:
             fb.dense(ti.i, self.n).place(getattr(self, name))
         self._tree = fb.finalize()
         self.field_names = tuple(names)
+
+    def evolved_names(self) -> list[str]:
+        """The fields the step loop evolves (what a checkpoint holds to continue bit for bit)."""
+        return (["x", "U", "rho", "e", "kn"] + (["S"] if self.strength else [])
+                + (["kf"] if self.artificial_stress else []) + (["failed"] if self.spall else []))
 
     def bytes_per_particle(self) -> int:
         """Device bytes of the particle fields per particle (the grid is counted by its owner)."""

@@ -10,6 +10,9 @@ made by `tishock ablator generate`; or any MULTI/HYADES/HELIOS table in the docu
 interpolated by the arrival-aligned method unless told otherwise. Times count from the start
 of the laser pulse. Defaults are the paper's values.
 
+Tension: the artificial stress (eps = 0.1, tishock.kernels.tension) against the SPH tensile
+instability, and spall at the material's spall strength (diamond 16.5 GPa), both switchable.
+
 Numerics: the pair-average continuity and work (tishock.kernels.sph), CFL 0.3, h = 1.2 D. Work
 the scene does not need is left out: the 2D slab is simulated as its half x in [0, W/2] between two symmetry planes
 (``half_slab``; the spot is symmetric about its centre and, by periodicity, about x = 0), the
@@ -86,6 +89,9 @@ class DiamondScene:
     cfl: float = 0.3
     h_factor: float = 1.2  # smoothing length h = h_factor D (kernel support 2h)
     continuity: str = "average"  # the velocity of the volume change and work (tishock.kernels.sph)
+    artificial_stress: float = 0.1  # eps of the artificial stress against the tensile instability (0: off)
+    spall: bool = True  # the sample fails where its largest principal tension exceeds spall_GPa
+    spall_GPa: float | None = None  # default: the material's (diamond 16.5 GPa, Abrosimov et al. 2014)
     n_piston_rows: int = 10
     half_slab: bool = True  # 2D: simulate x in [0, W/2] between two symmetry planes (the spot is symmetric)
     trim: bool = True  # leave out the part of the sample no wave can reach by t_end_ns
@@ -102,7 +108,7 @@ class DiamondScene:
         self._check_fields()
         for name, value in self._resolved().items():
             object.__setattr__(self, name, value)
-        self.solver_options()  # validates the CFL number, h_factor and continuity
+        self.solver_options()  # validates the CFL number, h_factor, continuity and artificial stress
         if self.material is not None:
             self.build_material()  # validates the user's material before any particle is built
 
@@ -134,6 +140,8 @@ class DiamondScene:
             self._bad("interpolation", f"one of {', '.join(ablator.METHODS)}")
         if self.n_piston_rows < 3:
             self._bad("n_piston_rows", ">= 3")
+        if self.spall_GPa is not None and not (math.isfinite(self.spall_GPa) and self.spall_GPa > 0):
+            self._bad("spall_GPa", "a finite number > 0 (GPa), or unset for the material's own")
 
     def _resolved(self) -> dict:
         """The fields that depend on others, resolved and checked: D_um (default by dim, at most
@@ -182,18 +190,25 @@ class DiamondScene:
             raise ValueError(f"{path}: {err}") from None
 
     def build_material(self) -> Material:
-        """The sample's material: diamond with the scene's EoS and strength, or the user's."""
+        """The sample's material: diamond with the scene's EoS and strength, or the user's; its
+        spall strength the scene's ``spall_GPa`` (default the material's own), none without ``spall``."""
         if self.material is not None:
-            return mat_lib.from_dict(self.material, "scene.material")
-        base = mat_lib.get(mat_lib.DIAMOND_EOS[self.eos])
-        if self.Y_GPa == 0:
-            return base.with_strength(None)
-        st = Strength(Y_GPa=self.Y_GPa, G_GPa=self.G_GPa) if self.G_GPa else Strength(Y_GPa=self.Y_GPa,
-                                                                                       poisson=self.poisson)
-        return base.with_strength(st)
+            mat = mat_lib.from_dict(self.material, "scene.material")
+        else:
+            base = mat_lib.get(mat_lib.DIAMOND_EOS[self.eos])
+            if self.Y_GPa == 0:
+                mat = base.with_strength(None)
+            else:
+                st = Strength(Y_GPa=self.Y_GPa, G_GPa=self.G_GPa) if self.G_GPa else Strength(Y_GPa=self.Y_GPa,
+                                                                                               poisson=self.poisson)
+                mat = base.with_strength(st)
+        if not self.spall:
+            return mat.with_spall(None)
+        return mat if self.spall_GPa is None else mat.with_spall(self.spall_GPa)
 
     def solver_options(self) -> SolverOptions:
-        return SolverOptions(cfl=self.cfl, h_factor=self.h_factor, continuity=self.continuity)
+        return SolverOptions(cfl=self.cfl, h_factor=self.h_factor, continuity=self.continuity,
+                             artificial_stress=self.artificial_stress)
 
     def profile_table(self) -> ablator.ProfileTable:
         return io.load_profiles(self.profiles or ablator.SHIPPED_TABLE)

@@ -8,7 +8,6 @@ resolves the 200 um column (measured below, ``test_coarsest_spacing_that_resolve
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -19,10 +18,9 @@ from tishock import ablator
 from tishock import diagnostics as dg
 from tishock import exact, io
 from tishock import materials as M
-from tishock.particles import ParticleSet
 from tishock.run import hel_velocity_kms, run_scene
 from tishock.scenarios import diamond
-from tishock.simulation import Simulation, SolverOptions
+from tishock.simulation import SolverOptions
 
 #: the coarsest particle spacing (um) that resolves the 1D column (see the test of that name)
 D_RESOLVED_UM = 0.5
@@ -494,75 +492,6 @@ def test_free_surface_after_the_two_wave_structure():
     assert 0.9 < spacing[0] and spacing[1] < 1.1
     assert min(s["e_min"] for s in run.samples) >= 0.0
     assert run.energy_error < 3e-4
-
-
-# ------------------------------------------------------------------- the SPH tensile instability
-
-
-@dataclass
-class BarRun:
-    mean_sigma_GPa: float  # mean axial stress of the region between the two release fronts
-    noise_GPa: tuple  # its standard deviation at the first sample and at the end
-    acoustic_GPa: float  # Z u0, the exact stress of that region
-
-
-def split_bar(u0_kms: float, jitter: float = 0.02, D_um: float = 0.1, length_um: float = 40.0) -> BarRun:
-    """A free diamond bar whose halves move apart at +-u0 (u0 > 0: a uniform tension sigma = Z u0
-    grows from the middle between two release fronts; u0 < 0: the halves collide, compression),
-    on a lattice jittered by +-jitter D, with the diamond scenes' solver options. Run until the
-    fronts are 90 % of the way to the ends; the stress between them is sampled 12 times."""
-    use_runtime("f64")
-    scene = diamond.DiamondScene()
-    opts = SolverOptions(continuity=scene.continuity, cfl=scene.cfl, h_factor=scene.h_factor)
-    n = int(round(length_um / D_um))
-    sim = Simulation(ParticleSet.lattice(1, [0.0], [n], D_um, RHO0, DIAMOND.eos.e_ref), [DIAMOND], None, opts)
-    x = sim.fields()["x"] + np.random.default_rng(5).uniform(-jitter * D_um, jitter * D_um, (n, 1))
-    U = np.where(x < 0.5 * length_um, -u0_kms, u0_kms)
-    sim.state.upload({"x": x, "U": U})
-    B, G = DIAMOND.moduli()
-    c_l = math.sqrt((B + 4.0 * G / 3.0) / RHO0)
-    t_end = 0.9 * 0.5 * length_um / c_l
-    noise, means = [], []
-    for k in range(1, 13):
-        sim.run(t_end * k / 12)
-        prof = dg.axis_profile(sim.fields())
-        r = np.abs(prof.y_um - 0.5 * length_um)
-        m = (r > 1.5) & (r < c_l * sim.t_ns - 1.5)  # off the middle (the split) and the fronts
-        if np.count_nonzero(m) >= 6:
-            noise.append(float(np.std(prof.sigma_yy_GPa[m])))
-            means.append(float(np.mean(prof.sigma_yy_GPa[m])))
-    return BarRun(means[-1], (noise[0], noise[-1]), RHO0 * c_l * u0_kms)
-
-
-def test_compression_in_a_jittered_bar_stays_smooth():
-    """The control of the test below: the halves collide at 0.25 km/s, a uniform compression of
-    Z u0 = 15.3 GPa grows from the middle; on a 2 % jittered lattice its mean stays at Z u0
-    (within 3 %) and its noise stays under 5 % of it (measured 1.8 %) without growing past 3x its
-    first value."""
-    bar = split_bar(-0.25)
-    print(f"compression bar: mean {bar.mean_sigma_GPa:.2f} GPa (Z u0 {bar.acoustic_GPa:.2f}), noise {bar.noise_GPa}")
-    assert bar.mean_sigma_GPa == pytest.approx(bar.acoustic_GPa, rel=0.03)
-    assert bar.noise_GPa[1] < 0.05 * abs(bar.acoustic_GPa)
-    assert bar.noise_GPa[1] < 3.0 * bar.noise_GPa[0]
-
-
-TENSILE_INSTABILITY = (
-    "SPH tensile instability: the contact-Riemann scheme has no artificial stress or other remedy; in a uniform "
-    "elastic tension (15 GPa, D = 0.1 um, 2 % jitter) the particles pair up and the tension relaxes within 1 ns "
-    "(contact continuity: mean 15 -> 6.5 GPa, noise 0.2 -> 4.5 GPa; average continuity: noise grows e-fold every "
-    "0.43 ns); the growth rate scales as c_l/D (e-fold 0.43, 0.86, 1.8 ns at D = 0.1, 0.2, 0.4 um)")
-
-
-@pytest.mark.xfail(strict=True, reason=TENSILE_INSTABILITY)
-def test_tension_in_a_jittered_bar_stays_smooth():
-    """The halves move apart at 0.25 km/s: the middle holds a uniform elastic tension Z u0 =
-    15.3 GPa (far below where diamond's EoS loses its sound speed, ~ -100 GPa); it should hold as
-    the compression does (mean within 3 %, noise under 5 % and not growing past 3x)."""
-    bar = split_bar(0.25)
-    print(f"tension bar: mean {bar.mean_sigma_GPa:.2f} GPa (Z u0 {bar.acoustic_GPa:.2f}), noise {bar.noise_GPa}")
-    assert bar.mean_sigma_GPa == pytest.approx(bar.acoustic_GPa, rel=0.03)
-    assert bar.noise_GPa[1] < 0.05 * abs(bar.acoustic_GPa)
-    assert bar.noise_GPa[1] < 3.0 * bar.noise_GPa[0]
 
 
 # ------------------------------------------------------------ the coarsest D and the CFL limit

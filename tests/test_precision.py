@@ -19,7 +19,7 @@ def test_field_dtypes_follow_precision(precision):
     want = ti.f64 if precision == "f64" else ti.f32
     for name in sim.state.field_names:
         f = getattr(sim.state, name)
-        assert f.dtype == (ti.i32 if name in ("mat", "drive") else want), name
+        assert f.dtype == (ti.i32 if name in ("mat", "drive", "failed") else want), name
     sim.run(0.05)
     assert sim.fields()["rho"].max() > 3.6
     assert rt.np_real == (np.float64 if precision == "f64" else np.float32)

@@ -218,12 +218,17 @@ def free_surface_summary(t_ns, u_fs_kms, material, u_hel_kms: float, V_elastic_k
       reads 9 % low: its elastic wave runs at 19.1 km/s, c_l at rest is 17.4.
     - The plastic arrival: where u_fs first exceeds the step by 0.1 of it + 0.1 km/s (without
       strength, where it first reaches half its maximum).
+    - The pullback after the peak and the spall strength it implies (:func:`pullback`, with c_b
+      and c_l at rest).
     None where the history does not show it.
     """
     t = np.asarray(t_ns, dtype=np.float64)
     u = np.asarray(u_fs_kms, dtype=np.float64)
     out = {"elastic_arrival_ns": None, "u_fs_elastic_kms": None, "sigma_HEL_GPa": None, "sigma_HEL_acoustic_GPa": None,
            "plastic_arrival_ns": None, "u_fs_max_kms": float(np.max(u)) if len(u) else None}
+    B, G = (float(v) for v in material.moduli())
+    c_b, c_l = float(np.sqrt(B / material.rho0)), float(np.sqrt((B + 4.0 * G / 3.0) / material.rho0))
+    out.update(pullback(t, u, material.rho0, c_b, c_l))
     if len(u) < 3 or not np.max(u) > 0.05:
         return out
     step = 2.0 * u_hel_kms
@@ -237,8 +242,6 @@ def free_surface_summary(t_ns, u_fs_kms, material, u_hel_kms: float, V_elastic_k
         mid = span[(t[span] >= t[k_el] + 0.3 * (t[k_end] - t[k_el])) & (t[span] <= t[k_el] + 0.7 * (t[k_end] - t[k_el]))]
         if len(mid):
             u_el = float(np.median(u[mid]))
-            B, G = material.moduli()
-            c_l = float(np.sqrt((B + 4.0 * G / 3.0) / material.rho0))
             out.update(u_fs_elastic_kms=u_el, sigma_HEL_acoustic_GPa=0.5 * material.rho0 * c_l * u_el,
                        sigma_HEL_GPa=None if V_elastic_kms is None else 0.5 * material.rho0 * V_elastic_kms * u_el)
         if len(over):
@@ -246,3 +249,85 @@ def free_surface_summary(t_ns, u_fs_kms, material, u_hel_kms: float, V_elastic_k
         return out
     out["plastic_arrival_ns"] = float(t[np.flatnonzero(u >= 0.5 * float(np.max(u)))[0]])
     return out
+
+
+#: the pullback's minimum is the lowest u_fs before the free surface speeds up again by this
+#: fraction of the drop from the peak (the spall signal), and by at least PULLBACK_MIN_RISE_KMS
+PULLBACK_RISE_FRACTION = 0.25
+PULLBACK_MIN_RISE_KMS = 0.02
+
+
+def _rise_after(u: np.ndarray, k0: int, u_top: float) -> tuple[int, int] | None:
+    """(index of the running minimum, index where u first rises above it by the pullback threshold)
+    scanning u from k0 on; None if it never does."""
+    k_min = k0
+    for k in range(k0, len(u)):
+        if u[k] < u[k_min]:
+            k_min = k
+        if u[k] - u[k_min] > max(PULLBACK_RISE_FRACTION * (u_top - u[k_min]), PULLBACK_MIN_RISE_KMS):
+            return k_min, k
+    return None
+
+
+def _slope(t: np.ndarray, u: np.ndarray) -> float | None:
+    return float(np.polyfit(t, u, 1)[0]) if len(t) >= 2 else None
+
+
+def pullback(t_ns, u_fs_kms, rho0: float, c_b_kms: float, c_l_kms: float) -> dict:
+    """The spall signal of a free-surface velocity history (Kanel, Razorenov & Fortov, Shock-Wave
+    Phenomena and the Properties of Condensed Matter (2004), sec. 6.2).
+
+    After the peak u_max the face slows down as the release behind the pulse arrives, until the
+    compression sent back by the spall plane speeds it up again: the pullback minimum u_min is the
+    lowest u_fs before it rises by PULLBACK_RISE_FRACTION of the drop. Then
+    Delta u_fs = u_max - u_min and
+
+        sigma_sp = 1/2 rho0 c_b (Delta u_fs + delta),  delta = h (1/c_b - 1/c_l) u1 u2 / (u1 + u2)
+
+    with u1, u2 the face's deceleration before the minimum and acceleration after it (km/s/ns)
+    and h the scab thickness, c_l (t2 - t1)/2 from the scab's ringing (t1, t2 the first two
+    minima); where the history shows one minimum only, delta (and h) are None and sigma_sp is
+    given without it. The acoustic reading with
+    the longitudinal speed, 1/2 rho0 c_l Delta u_fs, is the one for a sample that stayed elastic
+    (``spall_strength_elastic_GPa``). Every value None where the history shows no pullback.
+    """
+    t = np.asarray(t_ns, dtype=np.float64)
+    u = np.asarray(u_fs_kms, dtype=np.float64)
+    out = dict.fromkeys(("pullback_ns", "u_fs_pullback_kms", "delta_u_fs_kms", "decel_kms_ns", "accel_kms_ns",
+                         "scab_um", "delta_kms", "spall_strength_GPa", "spall_strength_elastic_GPa"))
+    if len(u) < 5:
+        return out
+    k_max = int(np.argmax(u))
+    first = _rise_after(u, k_max, float(u[k_max]))
+    if first is None:
+        return out
+    k_min, k_rise = first
+    du = float(u[k_max] - u[k_min])
+    fall = np.arange(k_max, k_min + 1)
+    fall = fall[(u[fall] <= u[k_max] - 0.2 * du) & (u[fall] >= u[k_min] + 0.2 * du)]
+    u1, u2 = _slope(t[fall], u[fall]), _slope(t[k_min:k_rise + 1], u[k_min:k_rise + 1])
+    out.update(pullback_ns=float(t[k_min]), u_fs_pullback_kms=float(u[k_min]), delta_u_fs_kms=du,
+               decel_kms_ns=None if u1 is None else -u1, accel_kms_ns=u2,
+               spall_strength_elastic_GPa=0.5 * rho0 * c_l_kms * du)
+    # the scab's ringing: the next minimum, a period 2 h / c_l after the first
+    second = _next_minimum(u, k_min, k_rise)
+    delta = None
+    if second is not None and u1 is not None and u2 is not None and -u1 > 0 and u2 > 0:
+        h_um = 0.5 * c_l_kms * float(t[second] - t[k_min])
+        delta = h_um * (1.0 / c_b_kms - 1.0 / c_l_kms) * (-u1) * u2 / (-u1 + u2)
+        out.update(scab_um=h_um, delta_kms=delta)
+    out["spall_strength_GPa"] = 0.5 * rho0 * c_b_kms * (du + (delta or 0.0))
+    return out
+
+
+def _next_minimum(u: np.ndarray, k_min: int, k_rise: int) -> int | None:
+    """The minimum of the next pullback-like dip after the rise at k_rise (the ringing's next
+    trough): past the following maximum, where u falls back by the pullback threshold."""
+    k_top = k_rise
+    for k in range(k_rise, len(u)):
+        if u[k] > u[k_top]:
+            k_top = k
+        if u[k_top] - u[k] > max(PULLBACK_RISE_FRACTION * (u[k_top] - u[k_min]), PULLBACK_MIN_RISE_KMS):
+            nxt = _rise_after(u, k, float(u[k_top]))
+            return None if nxt is None else nxt[0]
+    return None

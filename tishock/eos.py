@@ -112,7 +112,7 @@ class LinearUsUp(EoS):
     def __post_init__(self):
         check_positive("LinearUsUp", "rho0", self.rho0)
         check_positive("LinearUsUp", "c0_kms", self.c0_kms)
-        check_positive("LinearUsUp", "s", self.s)
+        check_number("LinearUsUp", "s", self.s, lambda v: v >= 0, "a finite number >= 0")
         check_number("LinearUsUp", "gamma0", self.gamma0, lambda v: v >= 0, "a finite number >= 0")
 
     def params(self):

@@ -341,3 +341,42 @@ def isentrope(eos, rho0: float, e0: float, rhos) -> np.ndarray:
             r += h
         out[k] = e
     return out
+
+
+def elastic_release_tension(material, u_kms: float, n_steps: int = 4000) -> float:
+    """The axial tension (GPa) behind an elastic release simple wave that stops material moving at
+    u_kms away from the wave (uniaxial strain, from rest at the reference state): a bar whose
+    halves move apart at +-u holds this tension between the two release fronts.
+
+    Along the wave, with strain eps = ln(rho0/rho) (tension positive) and the Riemann invariant
+    du = c_l deps: dS = 4/3 G deps (Hooke's law of the kernels' deviator), de = sigma deps/rho,
+    sigma = -P(rho, e) + S, c_l^2 = c_b^2 + 4G/(3 rho); integrated by RK2 in eps until
+    int c_l deps = u (Courant & Friedrichs, Supersonic Flow and Shock Waves (1948), sec. 30).
+    """
+    eos = material.eos
+    rho0 = eos.rho_ref
+
+    def rates(eps, e, S):
+        rho = rho0 * math.exp(-eps)
+        P, c2 = (float(v) for v in eos.state(rho, e))
+        G = float(material.strength.shear_modulus(rho * c2)) if material.has_strength else 0.0
+        sigma = -P + S
+        return math.sqrt(c2 + 4.0 * G / (3.0 * rho)), sigma / rho, 4.0 / 3.0 * G, sigma
+
+    # the strain at which the invariant reaches u: c_l at rest gives the first guess of the step
+    c0 = rates(0.0, eos.e_ref, 0.0)[0]
+    d_eps = u_kms / c0 / n_steps
+    eps, e, S, u = 0.0, eos.e_ref, 0.0, 0.0
+    while True:
+        c1, de1, dS1, _ = rates(eps, e, S)
+        c2_, de2, dS2, _ = rates(eps + d_eps, e + d_eps * de1, S + d_eps * dS1)
+        du = 0.5 * d_eps * (c1 + c2_)
+        if u + du >= u_kms:  # the last partial step, linear in the invariant
+            w = (u_kms - u) / du
+            e += w * 0.5 * d_eps * (de1 + de2)
+            S += w * 0.5 * d_eps * (dS1 + dS2)
+            return rates(eps + w * d_eps, e, S)[3]
+        eps += d_eps
+        e += 0.5 * d_eps * (de1 + de2)
+        S += 0.5 * d_eps * (dS1 + dS2)
+        u += du

@@ -192,6 +192,8 @@ def _check_fields(fields: dict) -> tuple[int, int]:
     expected = {"U": (n, dim), "rho": (n,), "e": (n,), "P": (n,), "mat": (n,), "drive": (n,), "theta_dot": (n,)}
     if "S" in fields:
         expected["S"] = (n, 1 if dim == 1 else 3)
+    if "failed" in fields:
+        expected["failed"] = (n,)
     for key, shape in expected.items():
         got = np.shape(fields[key])
         if got != shape:
@@ -234,8 +236,8 @@ def frame_mesh(fields: dict, yield_stress_GPa=None) -> meshio.Mesh:
     """The particles as a meshio Mesh: points (um) padded to 3D (z = 0), one vertex cell each, and
     the point data of a frame: rho_gcc, P_GPa, e_MJkg, velocity_kms (3 components, z = 0),
     S_xx_GPa, S_yy_GPa, S_xy_GPa, S_zz_GPa, sigma_e_GPa (von Mises with S_zz), plastic (int8),
-    theta_dot_per_ns, material (int32), piston (int8, 1 for drive >= 0). Deviator fields are 0
-    without S."""
+    theta_dot_per_ns, material (int32), piston (int8, 1 for drive >= 0), failed (int8, 1 where the
+    particle has spalled). Deviator fields are 0 without S, failed without a spall model."""
     n, dim = _check_fields(fields)
     points = np.zeros((n, 3))
     points[:, :dim] = fields["x"]
@@ -252,6 +254,7 @@ def frame_mesh(fields: dict, yield_stress_GPa=None) -> meshio.Mesh:
         "theta_dot_per_ns": np.asarray(fields["theta_dot"], dtype=np.float64),
         "material": np.asarray(fields["mat"]).astype(np.int32),
         "piston": (np.asarray(fields["drive"]) >= 0).astype(np.int8),
+        "failed": np.asarray(fields.get("failed", np.zeros(n))).astype(np.int8),
     }
     cells = [meshio.CellBlock("vertex", np.arange(n, dtype=np.int64).reshape(-1, 1))]
     return meshio.Mesh(points, cells, point_data=data)

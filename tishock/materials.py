@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from tishock.checks import check_keys, check_number, check_positive
+from tishock.checks import check_keys, check_number, check_positive, is_number
 from tishock.eos import EOS_TYPES, EoS, GeneralizedMG, IdealGas, LinearUsUp
 from tishock.kernels import strength as strength_formulas
 
@@ -80,10 +80,16 @@ class Material:
     #: instead of pulling (the hot released ablator, whose linear Us-up tension branch is not
     #: physical)
     P_min_GPa: float | None = None
+    #: spall strength (GPa): where the largest principal tension exceeds it a particle fails (no
+    #: tension, no deviator; tishock.kernels.tension); None: the material never fails
+    spall_GPa: float | None = None
 
     def __post_init__(self):
         if self.P_min_GPa is not None:
             check_number(f"Material {self.name}", "P_min_GPa", self.P_min_GPa)
+        if self.spall_GPa is not None and not (is_number(self.spall_GPa) and 0 < self.spall_GPa < 1e6):
+            raise ValueError(f"Material {self.name}: spall_GPa={self.spall_GPa!r} is not allowed; it must be a "
+                             "number > 0 (GPa), or unset for a material that never fails")
 
     @property
     def rho0(self) -> float:
@@ -99,6 +105,11 @@ class Material:
         c2_ref = float(self.eos.state(self.rho0, self.eos.e_ref)[1])
         return (float(self.P_min_GPa), 0.01 * c2_ref)
 
+    def tension_limits(self) -> tuple[float, float, float]:
+        """(pressure floor GPa, squared-sound-speed floor, spall strength GPa): :meth:`cavitation`
+        and the spall strength (1e30 where the material never fails), the kernels' layout."""
+        return (*self.cavitation(), 1e30 if self.spall_GPa is None else float(self.spall_GPa))
+
     @property
     def has_strength(self) -> bool:
         """True when the deviator is computed: a strength model with Y > 0."""
@@ -106,6 +117,9 @@ class Material:
 
     def with_strength(self, strength: Strength | None) -> "Material":
         return replace(self, strength=strength)
+
+    def with_spall(self, spall_GPa: float | None) -> "Material":
+        return replace(self, spall_GPa=spall_GPa)
 
     def moduli(self, rho=None, e=None):
         """(B, G) in GPa at (rho, e), default the reference state."""
@@ -127,11 +141,16 @@ DIAMOND_LINEAR = LinearUsUp(rho0=3.51, c0_kms=math.sqrt(481.0 / 3.51), s=1.2, ga
 #: The paper's diamond strength: Y = 70 GPa and Poisson ratio 0.15 (G = 439 GPa at rest).
 DIAMOND_STRENGTH = Strength(Y_GPa=70.0, poisson=0.15)
 
+#: Diamond's spall strength (GPa): 16.5 GPa, measured under laser loading of CVD diamond
+#: (Abrosimov et al., Quantum Electron. 44, 530 (2014))
+DIAMOND_SPALL_GPA = 16.5
+DIAMOND_SPALL_SOURCE = "spall strength 16.5 GPa: Abrosimov et al., Quantum Electron. 44, 530 (2014)"
+
 _BUILTIN = {
     "diamond": Material(
-        "diamond", DIAMOND_LINEAR, DIAMOND_STRENGTH,
+        "diamond", DIAMOND_LINEAR, DIAMOND_STRENGTH, spall_GPa=DIAMOND_SPALL_GPA,
         source="rho0, B = 481 GPa, Y = 70 GPa, Poisson 0.15: Makarov et al. (the paper), Table 1 caption; "
-               "s = 1.2, Gamma0 = 0.9: PHYSICS.md section 3"),
+               f"s = 1.2, Gamma0 = 0.9: PHYSICS.md section 3; {DIAMOND_SPALL_SOURCE}"),
     "polystyrene": Material(
         "polystyrene", LinearUsUp(rho0=1.044, c0_kms=2.746, s=1.319, gamma0=1.18), None,
         source="Marsh, LASL Shock Hugoniot Data (1980); Kinslow, High-Velocity Impact Phenomena"),
@@ -169,7 +188,7 @@ def diamond_material(eos: str = "generalized_mg", strength=DIAMOND_STRENGTH) -> 
         src = "linear Us-up stand-in (tishock.materials.DIAMOND_LINEAR); Y = 70 GPa, Poisson 0.15: the seed paper"
     else:
         raise ValueError(f"eos={eos!r} is not allowed; choose one of {', '.join(DIAMOND_EOS)}")
-    return Material("diamond", e, strength, source=src)
+    return Material("diamond", e, strength, source=f"{src}; {DIAMOND_SPALL_SOURCE}", spall_GPa=DIAMOND_SPALL_GPA)
 
 
 #: built-in materials made on first use (the fitted set is read from its file)
@@ -206,7 +225,7 @@ def from_dict(d: dict, where: str = "material") -> Material:
     Errors name the key, the value and what is allowed.
     """
     d = _table(where, d)
-    check_keys(where, d, ("name", "base", "eos", "strength", "source", "P_min_GPa"))
+    check_keys(where, d, ("name", "base", "eos", "strength", "source", "P_min_GPa", "spall_GPa"))
     base = get(d["base"], f"{where}.base") if "base" in d else None
     eos = base.eos if base is not None else None
     if "eos" in d:
@@ -225,8 +244,9 @@ def from_dict(d: dict, where: str = "material") -> Material:
         check_keys(f"{where}.strength", spec, ("Y_GPa", "G_GPa", "poisson"))
         strength = _build(f"{where}.strength", Strength, spec)
     name = d.get("name", base.name if base is not None else "custom")
+    spall = d.get("spall_GPa", base.spall_GPa if base is not None else None)
     return _build(where, Material, dict(name=name, eos=eos, strength=strength, source=d.get("source", "scene file"),
-                                        P_min_GPa=d.get("P_min_GPa")))
+                                        P_min_GPa=d.get("P_min_GPa"), spall_GPa=spall))
 
 
 def _table(where: str, value) -> dict:

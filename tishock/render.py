@@ -640,8 +640,8 @@ def plot_speeds(summary: dict, path) -> Path:
 
 
 def plot_free_surface(path, t_ns, u_fs_kms, summary: dict | None = None) -> Path:
-    """The rear free surface's velocity against time, with the arrivals and the elastic step of
-    :func:`tishock.diagnostics.free_surface_summary` marked. Writes a PNG."""
+    """The rear free surface's velocity against time, with the arrivals, the elastic step and the
+    pullback minimum of :func:`tishock.diagnostics.free_surface_summary` marked. Writes a PNG."""
     fig = _figure(7, 4.5)
     ax = fig.subplots()
     ax.plot(t_ns, u_fs_kms, "-", color="tab:blue", lw=1.2, label="u_fs")
@@ -652,6 +652,9 @@ def plot_free_surface(path, t_ns, u_fs_kms, summary: dict | None = None) -> Path
     if summary.get("u_fs_elastic_kms") is not None:
         ax.axhline(summary["u_fs_elastic_kms"], color="0.5", ls=":", lw=0.8,
                    label=f"elastic step {summary['u_fs_elastic_kms']:.3g} km/s")
+    if summary.get("pullback_ns") is not None:
+        ax.plot([summary["pullback_ns"]], [summary["u_fs_pullback_kms"]], "v", color="tab:red",
+                label=f"pullback {summary['delta_u_fs_kms']:.3g} km/s")
     ax.set_xlabel("t (ns)")
     ax.set_ylabel("free-surface velocity (km/s)")
     ax.grid(alpha=0.3)

@@ -82,4 +82,15 @@ def format_report(summary: dict) -> str:
                   f"  elastic arrival {g(fs['elastic_arrival_ns'], 'ns')}, step u_fs {g(fs['u_fs_elastic_kms'], 'km/s')}, "
                   f"sigma_HEL {g(fs['sigma_HEL_GPa'], 'GPa')} (acoustic, c_l at rest: {g(fs['sigma_HEL_acoustic_GPa'], 'GPa')})",
                   f"  plastic arrival {g(fs['plastic_arrival_ns'], 'ns')}, peak u_fs {g(fs['u_fs_max_kms'], 'km/s')}"]
+        if fs.get("delta_u_fs_kms") is not None:
+            lines.append(f"  pullback {g(fs['delta_u_fs_kms'], 'km/s')} at {g(fs['pullback_ns'], 'ns')}: spall strength "
+                         f"{g(fs['spall_strength_GPa'], 'GPa')} (1/2 rho0 c_b (du + delta), delta "
+                         f"{g(fs['delta_kms'], 'km/s')}; elastic reading {g(fs['spall_strength_elastic_GPa'], 'GPa')})")
+        else:
+            lines.append("  no pullback (the face never speeds up again after its peak)")
+    sp = summary.get("spall")
+    if sp is not None:
+        where = "" if sp["failed_y_um"] is None else f", now at y = {sp['failed_y_um'][0]:.1f}..{sp['failed_y_um'][1]:.1f} um"
+        lines += ["", f"Spall (strength {sp['spall_GPa']} GPa): {sp['failed_particles']} particles failed"
+                  + ("" if sp["first_seen_ns"] is None else f", first seen at {sp['first_seen_ns']:.1f} ns") + where]
     return "\n".join(lines) + "\n"

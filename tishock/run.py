@@ -107,6 +107,19 @@ class Gauges:
 
 
 
+def spall_summary(failed_rows, fields: dict, material, axis: int) -> dict:
+    """The sample's spall: its spall strength, how many particles have failed, the first sample
+    time that shows a failed one (None: none failed) and where the failed ones are now along the
+    shock axis (um; [lowest, highest])."""
+    rows = np.array(failed_rows, dtype=np.float64).reshape(-1, 2)
+    seen = rows[rows[:, 1] > 0, 0]
+    failed = np.asarray(fields["failed"]) != 0
+    y = fields["x"][failed, axis]
+    return {"spall_GPa": material.spall_GPa, "failed_particles": int(np.count_nonzero(failed)),
+            "first_seen_ns": float(seen[0]) if len(seen) else None,
+            "failed_y_um": [float(y.min()), float(y.max())] if len(y) else None}
+
+
 def prepare_run_dir(out, overwrite: bool) -> Path:
     """Create the run folder; an existing non-empty one is refused unless overwrite is set (then
     it is emptied)."""
@@ -205,6 +218,7 @@ class SceneRun:
         self.states: dict = {}
         self.gauges = Gauges(sim, self.scene.gauges_um, self.scene.lagrangian_gauges_um)
         self.free_surface = FreeSurface(sim) if self.scene.rear_face_um is not None else None
+        self.failed_rows: list[tuple[float, float]] = []  # (t_ns, failed particles) at every sample, with spall
         self.xt: list[np.ndarray] = []  # 1D: u(y) at every sample, for the x-t diagram
         self.xt_grid = np.linspace(-5.0, self.scene.axis_length_um, 800)
         self.books0 = sim.energy_books()  # energy and momentum at the start (t = 0)
@@ -219,6 +233,7 @@ class SceneRun:
         data["gauge_rows"] = np.array(self.gauges.rows, dtype=np.float64).reshape(-1, 7)
         if self.free_surface is not None:
             data["free_surface_rows"] = np.array(self.free_surface.rows, dtype=np.float64).reshape(-1, 2)
+        data["failed_rows"] = np.array(self.failed_rows, dtype=np.float64).reshape(-1, 2)
         data["books0_energy"] = np.float64(self.books0["energy"])
         data["books0_momentum"] = np.asarray(self.books0["momentum"])
         data["checkpoint_every_ns"] = np.float64(self.checkpoint_every_ns)
@@ -243,6 +258,8 @@ class SceneRun:
             self.gauges.rows = [tuple(r) for r in ck["gauge_rows"]]
             if self.free_surface is not None and "free_surface_rows" in ck.files:
                 self.free_surface.rows = [tuple(r) for r in ck["free_surface_rows"]]
+            if "failed_rows" in ck.files:
+                self.failed_rows = [tuple(r) for r in ck["failed_rows"]]
             self.books0 = {"energy": float(ck["books0_energy"]), "momentum": np.array(ck["books0_momentum"])}
             self.xt = list(ck["xt"]) if "xt" in ck.files else []
             if "checkpoint_every_ns" in ck.files:  # the interval the run was started with
@@ -275,6 +292,8 @@ class SceneRun:
                 fields = sim.fields()
                 prof = axis_profile(sim, fields)
                 self.gauges.record(sim.t_ns, prof, fields)
+                if "failed" in fields:
+                    self.failed_rows.append((sim.t_ns, float(np.count_nonzero(fields["failed"]))))
                 if sim.dim == 1:
                     self.xt.append(np.interp(self.xt_grid, prof.y_um, prof.u_kms))
                 el, pl = dg.wave_structure(prof, self.u_hel, scene.D_um, rho_hel_gcc=self.rho_hel)
@@ -313,6 +332,8 @@ class SceneRun:
             io.write_free_surface(self.out / "free_surface.csv", fs[:, 0], fs[:, 1])
             summary["free_surface"] = dg.free_surface_summary(fs[:, 0], fs[:, 1], sim.materials[0], self.u_hel,
                                                               summary["speeds"]["elastic_kms"])
+        if sim.state.spall:
+            summary["spall"] = spall_summary(self.failed_rows, sim.fields(), sim.materials[0], sim.dim - 1)
         io.write_json_atomic(self.out / "summary.json", summary)
         rt = current()
         io.write_manifest(self.out, arch=rt.arch, precision=rt.precision, threads=rt.threads, particles=sim.n,

@@ -35,6 +35,7 @@ class SolverOptions:
     cfl: float = 0.3
     continuity: str = "average"  # "average" or "contact": the velocity in theta_dot and L
     skip_at_rest: bool = True  # no rates for particles the first wave has not reached (to 1e-12)
+    artificial_stress: float = 0.0  # eps of the artificial stress against the tensile instability (0: none)
 
     #: the largest CFL number accepted (the stability limit is to be measured: issue 9)
     CFL_MAX = 0.6
@@ -46,6 +47,8 @@ class SolverOptions:
             raise ValueError(f"continuity={self.continuity!r} is not allowed; choose 'average' or 'contact'")
         if not (0.8 <= self.h_factor <= 2.5):
             raise ValueError(f"h_factor={self.h_factor!r} is not allowed; it must lie in [0.8, 2.5]")
+        if not (0.0 <= self.artificial_stress <= 1.0):
+            raise ValueError(f"artificial_stress={self.artificial_stress!r} is not allowed; it must lie in [0, 1]")
 
 
 @dataclass(frozen=True)
@@ -176,12 +179,15 @@ class Simulation:
         self.config = SolverConfig(dim=self.dim, eos_kinds=tuple(m.eos.kind for m in self.materials),
                                    strength=self.strength, h_factor=options.h_factor, cfl=options.cfl,
                                    periodic_x=self.periodic_x, mirror_x=self.mirror_x,
-                                   continuity=options.continuity, drive_mode=drive.mode)
+                                   continuity=options.continuity, drive_mode=drive.mode,
+                                   artificial_stress=options.artificial_stress,
+                                   spall=any(m.spall_GPa is not None for m in self.materials))
         eos_params = _pad_rows([m.eos.params() for m in self.materials])
         str_params = np.array([m.strength.params() if m.has_strength else (0.0, 0.0, 0.0, 0.0)
                                for m in self.materials])
-        p_min = np.array([m.cavitation() for m in self.materials])  # (P floor, c^2 floor) per material
-        self.state = ParticleState(self.n, self.dim, self.rt.real, self.strength)
+        limits = np.array([m.tension_limits() for m in self.materials])  # P floor, c^2 floor, spall
+        self.state = ParticleState(self.n, self.dim, self.rt.real, self.strength, options.artificial_stress > 0,
+                                   self.config.spall)
         arrays = dict(x=p.x, U=p.U, rho=p.rho, e=p.e, mass=p.mass, mat=p.mat, drive=p.drive, kn=np.ones(self.n))
         if self.strength:
             arrays["S"] = np.zeros((self.n, self.state.n_S))
@@ -190,7 +196,7 @@ class Simulation:
         cell0 = self._cell_size(D0)
         lo, hi = self._padded_bounds(p.x.min(axis=0), p.x.max(axis=0), cell0)
         capacity = int(np.prod(np.ceil((hi - lo) / cell0) + 1) * 1.5) + 16
-        self.solver = ContactSPH(self.state, self.config, eos_params, str_params, p_min, drive.values,
+        self.solver = ContactSPH(self.state, self.config, eos_params, str_params, limits, drive.values,
                                  drive.t0_ns, drive.dt_ns, probe, capacity)
         self.grid = self.solver.grid
         self.grid.configure(lo, hi, cell0)
@@ -313,6 +319,8 @@ class Simulation:
         names = ["x", "U", "rho", "e", "P", "mass", "mat", "drive", "theta_dot"]
         if self.strength:
             names.append("S")
+        if self.state.spall:
+            names.append("failed")
         out = self.state.download(names)
         return {k: (v.astype(np.float64) if v.dtype.kind == "f" else v) for k, v in out.items()}
 
@@ -330,8 +338,7 @@ class Simulation:
         """Everything the step loop evolves, as host arrays: the particle state (in the stored
         precision), time, step count, books and the grid geometry (which fixes the summation
         order), so that :meth:`restore` continues bit for bit on the same arch."""
-        names = ["x", "U", "rho", "e", "kn"] + (["S"] if self.strength else [])
-        out = self.state.download(names)
+        out = self.state.download(self.state.evolved_names())
         out.update(t_ns=np.float64(self.t_ns), steps=np.int64(self.steps), wall_s=np.float64(self.wall_s),
                    piston_work=np.float64(self.piston_work), piston_impulse=self.piston_impulse.copy(),
                    dt_ns=np.float64(self.dt_ns), n=np.int64(self.n), precision=np.array(self.rt.precision),
@@ -343,8 +350,11 @@ class Simulation:
         if int(ck["n"]) != self.n or str(ck["precision"]) != self.rt.precision:
             raise ValueError(f"checkpoint of {int(ck['n'])} particles at {ck['precision']} does not fit this "
                              f"simulation ({self.n} particles at {self.rt.precision})")
-        names = ["x", "U", "rho", "e", "kn"] + (["S"] if self.strength else [])
-        for name in names:
+        missing = [name for name in self.state.evolved_names() if name not in ck]
+        if missing:
+            raise ValueError(f"the checkpoint has no {', '.join(missing)}: it was written by another solver "
+                             "configuration (or an older tishock)")
+        for name in self.state.evolved_names():
             getattr(self.state, name).from_numpy(np.asarray(ck[name]))
         self.t_ns, self.steps, self.wall_s = float(ck["t_ns"]), int(ck["steps"]), float(ck["wall_s"])
         self.piston_work, self.piston_impulse = float(ck["piston_work"]), np.array(ck["piston_impulse"])

@@ -5,6 +5,10 @@ For each particle count, precision and CPU thread count: a 2D periodic diamond s
 compile time (setup and first step) reported apart, then the median wall time of timed steps.
 Reports particle-steps per second, device bytes per particle, and the exponent of the cost
 against N (a least-squares slope of log time per step against log N; 1 is linear).
+
+``--tension scene`` (the default) steps with the diamond scenes' tension treatment (the
+artificial stress and the spall check, tishock.kernels.tension); ``--tension off`` without them,
+so that both in one run give the treatment's cost per step.
 """
 
 from __future__ import annotations
@@ -21,16 +25,22 @@ DEFAULT_N = (10_000, 30_000, 100_000, 300_000)
 WIDTH_CELLS = 200  # slab width in particles (periodic along x)
 
 
-def bench_case(n: int, precision: str, threads: int | None, arch: str = "cpu", steps: int = 8) -> dict:
-    """One measurement: returns a row with n, precision, threads, arch, particle_steps_per_s, ..."""
+TENSION = ("scene", "off")
+
+
+def bench_case(n: int, precision: str, threads: int | None, arch: str = "cpu", steps: int = 8,
+               tension: str = "scene") -> dict:
+    """One measurement: returns a row with n, precision, threads, arch, tension, particle_steps_per_s, ..."""
     from tishock import runtime
-    from tishock.scenarios import piston
+    from tishock.scenarios import diamond, piston
 
     rt = runtime.init(arch, precision, threads)
     D = 1.0
     rows = max(int(round(n / WIDTH_CELLS)) - 10, 20)
     t0 = time.perf_counter()
-    sim = piston.setup("diamond", u_p_kms=3.0, length_um=rows * D, D_um=D, dim=2, width_um=WIDTH_CELLS * D)
+    scene = diamond.DiamondScene(spall=tension == "scene", artificial_stress=0.1 if tension == "scene" else 0.0)
+    sim = piston.setup(scene.build_material(), u_p_kms=3.0, length_um=rows * D, D_um=D, dim=2, width_um=WIDTH_CELLS * D,
+                       options=scene.solver_options())
     sim.skip_at_rest = False  # every particle does the whole step (the wave has just entered the slab)
     sim.step()
     compile_s = time.perf_counter() - t0
@@ -42,7 +52,7 @@ def bench_case(n: int, precision: str, threads: int | None, arch: str = "cpu", s
         times.append(time.perf_counter() - t)
     per_step = statistics.median(times)
     grid_bytes = 4 * (2 * sim.n + 3 * sim.grid.capacity)
-    row = {"n": sim.n, "precision": precision, "threads": rt.threads, "arch": rt.arch,
+    row = {"n": sim.n, "precision": precision, "threads": rt.threads, "arch": rt.arch, "tension": tension,
            "particle_steps_per_s": sim.n / per_step, "step_s_median": per_step,
            "step_s_min": min(times), "compile_s": compile_s,
            "bytes_per_particle": sim.state.bytes_per_particle() + grid_bytes / sim.n}
@@ -59,15 +69,22 @@ def cost_exponent(rows: list[dict]) -> float | None:
     return float(np.polyfit(n, t, 1)[0])
 
 
-def run(sizes, precisions, threads_list, arch: str) -> list[dict]:
+def run(sizes, precisions, threads_list, arch: str, tensions=("scene",)) -> list[dict]:
+    rows = []
+    for tension in tensions:
+        rows += _run_one(sizes, precisions, threads_list, arch, tension)
+    return rows
+
+
+def _run_one(sizes, precisions, threads_list, arch: str, tension: str) -> list[dict]:
     rows = []
     for precision in precisions:
         for threads in threads_list:
             group = []
             for n in sizes:
-                row = bench_case(n, precision, threads, arch)
+                row = bench_case(n, precision, threads, arch, tension=tension)
                 group.append(row)
-                print(f"  n={row['n']:>9,d} {precision} threads={row['threads']} {row['arch']}: "
+                print(f"  n={row['n']:>9,d} {precision} threads={row['threads']} {row['arch']} tension {tension}: "
                       f"{row['particle_steps_per_s']:.3g} particle-steps/s, {row['step_s_median'] * 1e3:.1f} ms/step, "
                       f"compile {row['compile_s']:.1f} s, {row['bytes_per_particle']:.0f} B/particle", flush=True)
             k = cost_exponent(group)
@@ -83,16 +100,19 @@ def main(argv=None) -> int:
     p.add_argument("--precision", action="append", choices=["f64", "f32"], help="default: both")
     p.add_argument("--threads", type=int, action="append", help="CPU threads (repeatable); default 1 and 2")
     p.add_argument("--arch", choices=["cpu", "gpu", "auto"], default="cpu")
+    p.add_argument("--tension", action="append", choices=list(TENSION),
+                   help="the scenes' artificial stress and spall check, or neither (repeatable; default scene)")
     p.add_argument("--json", metavar="FILE", help="write the rows as a JSON list")
     args = p.parse_args(argv)
     sizes = args.n or list(DEFAULT_N)
     threads = args.threads or ([1, 2] if args.arch == "cpu" else [None])
-    rows = run(sizes, args.precision or ["f64", "f32"], threads, args.arch)
-    print(f"{'n':>9} {'prec':>4} {'thr':>3} {'arch':>6} {'Mpart-steps/s':>13} {'ms/step':>8} {'compile s':>9} "
-          f"{'B/part':>6} {'exponent':>8}")
+    rows = run(sizes, args.precision or ["f64", "f32"], threads, args.arch, args.tension or ["scene"])
+    print(f"{'n':>9} {'prec':>4} {'thr':>3} {'arch':>6} {'tension':>7} {'Mpart-steps/s':>13} {'ms/step':>8} "
+          f"{'compile s':>9} {'B/part':>6} {'exponent':>8}")
     for r in rows:
         k = "-" if r["cost_exponent"] is None else f"{r['cost_exponent']:.2f}"
-        print(f"{r['n']:>9} {r['precision']:>4} {r['threads']:>3} {r['arch']:>6} {r['particle_steps_per_s'] / 1e6:>13.3f} "
+        print(f"{r['n']:>9} {r['precision']:>4} {r['threads']:>3} {r['arch']:>6} {r['tension']:>7} "
+              f"{r['particle_steps_per_s'] / 1e6:>13.3f} "
               f"{r['step_s_median'] * 1e3:>8.1f} {r['compile_s']:>9.1f} {r['bytes_per_particle']:>6.0f} {k:>8}")
     if args.json:
         with open(args.json, "w") as fh:

@@ -52,7 +52,8 @@ def _material_name(text: str) -> str:
 #: the fields (of DiamondScene, and the run folder) the diamond commands' options set, and those options
 FLAGS = {"intensity_W_cm2": "--intensity", "D_um": "--D-um", "t_end_ns": "--t-end-ns", "Y_GPa": "--Y-GPa",
          "width_um": "--width-um", "depth_um": "--depth-um", "length_um": "--length-um",
-         "extrapolate": "--extrapolate", "out": "--out"}
+         "extrapolate": "--extrapolate", "out": "--out", "artificial_stress": "--artificial-stress",
+         "spall_GPa": "--spall-GPa", "spall": "--no-spall"}
 
 
 def _in_flags(err: ValueError, options) -> ValueError:
@@ -172,6 +173,11 @@ def build_parser() -> argparse.ArgumentParser:
         else:
             dia.add_argument("--length-um", type=_positive_float, default=200.0,
                              help="sample thickness along the shock (default 200 um)")
+        dia.add_argument("--artificial-stress", type=_nonnegative_float, default=0.1, metavar="EPS",
+                         help="eps of the artificial stress against the SPH tensile instability (default 0.1; 0: off)")
+        dia.add_argument("--spall-GPa", type=_positive_float, default=None,
+                         help="spall strength, GPa (default the material's: diamond 16.5)")
+        dia.add_argument("--no-spall", action="store_true", help="the sample never fails in tension")
         dia.add_argument("--out", default=None, help="run folder (default runs/diamond_<dim>d_<I>)")
         dia.add_argument("--overwrite", action="store_true", help="replace an existing run folder")
         dia.add_argument("--resume", metavar="RUN_DIR", default=None,
@@ -261,7 +267,8 @@ def diamond_scene(args):
         extra = {"width_um": args.width_um, "depth_um": args.depth_um} if dim == 2 else {"length_um": args.length_um}
         options = dict(dim=dim, intensity_W_cm2=args.intensity, D_um=args.D_um, t_end_ns=args.t_end_ns,
                        Y_GPa=args.Y_GPa, eos=args.eos, profiles=args.profiles, extrapolate=args.extrapolate,
-                       interpolation=args.interpolation, **extra)
+                       interpolation=args.interpolation, artificial_stress=args.artificial_stress,
+                       spall=not args.no_spall, spall_GPa=args.spall_GPa, **extra)
     try:
         scene = dataclasses.replace(base, **options) if base is not None else DiamondScene(**options)
         scene.check_intensity(scene.profile_table())
