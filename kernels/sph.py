@@ -300,7 +300,7 @@ class ContactSPH:
     def fail_in_tension(self, i):
         """Spall (module tension): a sample particle whose largest principal stress exceeds its
         material's spall strength fails for good; a failed one has no deviator, no shear modulus
-        and no tension (P >= 0), and its contacts carry no tension (:meth:`tension_floor`)."""
+        and no tension (P >= 0), and its contacts carry no tension (:meth:`pair_terms`)."""
         if self.s.drive[i] < 0 and self.s.failed[i] == 0:
             sig1 = -self.s.P[i]
             if ti.static(self.cfg.strength):
@@ -316,15 +316,6 @@ class ContactSPH:
             if ti.static(self.cfg.strength):
                 self.s.S[i] = ti.Vector.zero(self.real, self.s.n_S)
                 self.s.G[i] = 0.0
-
-    @ti.func
-    def tension_floor(self, i):
-        """The pressure below which particle i cannot pull: its material's floor (cavitation),
-        0 once it has failed (spall)."""
-        p = self.mat_pmin[self.s.mat[i]]
-        if ti.static(self.cfg.spall):
-            p = ti.select(self.s.failed[i] != 0, ti.max(p, 0.0), p)
-        return p
 
     # ---- the contact fluxes ----------------------------------------------------------------
     @ti.func
@@ -465,14 +456,17 @@ class ContactSPH:
                                                 wall_i, wall_j, self.traction_drive, s_wall)
             # a contact cannot pull harder than the weaker side's pressure floor allows
             # (cavitation, spall; no floor for materials without one)
-            sn_pull = sn
-            sn = ti.min(sn, -ti.max(self.tension_floor(i), self.tension_floor(j)))
-            # a contact of a failed particle that would pull has opened: a free surface to each
-            # side, whose face moves as that side's own characteristic says, u_i + (s* - s_i)/Z_i
-            # (its volume changes by its own release, not by the crack's opening)
+            sn = ti.min(sn, -ti.max(self.mat_pmin[self.s.mat[i]], self.mat_pmin[self.s.mat[j]]))
+            # a contact of a failed particle that would pull has opened: no traction, and a free
+            # surface to each side, whose face moves as that side's own characteristic says,
+            # u_i + (0 - s_i)/Z_i (its volume changes by its own release, not by the crack's
+            # opening); the flags are read only for a contact in tension
             opened = False
             if ti.static(self.cfg.spall):
-                opened = sn < sn_pull and self.s.failed[i] + self.s.failed[j] > 0
+                if sn > 0.0:
+                    opened = self.s.failed[i] + self.s.failed[j] > 0
+                    if opened:
+                        sn = 0.0
             U_star = un * e
             T_star = sn * e
             if ti.static(self.dim == 2):
@@ -489,16 +483,14 @@ class ContactSPH:
                 U_star += ut * tv
                 T_star += st * tv
             if ti.static(self.cfg.artificial_stress > 0.0):
-                # the artificial stress (module tension): (f^n - kf_ij) (R_i + R_j)/2 . e, not
-                # across a piston contact or a failed particle's
+                # the artificial stress (module tension): (f^n - kf_ij) (R_i + R_j)/2 . e, where
+                # either side is in tension, not across a piston contact or an opened one
                 f = smoothing.cubic_spline_shape(r / h) / float(smoothing.cubic_spline_shape(1.0 / self.cfg.h_factor))
-                fn = f ** tension.ARTIFICIAL_STRESS_POWER
+                fn = tension.artificial_stress_weight(f)
                 dF = w * r * fn
-                on = wall_i + wall_j < 0.5
-                if ti.static(self.cfg.spall):
-                    on = on and self.s.failed[i] + self.s.failed[j] == 0
-                weight = (fn - 0.5 * (self.s.kf[i] + self.s.kf[j])) * ti.select(on, 1.0, 0.0)
-                T_star += (0.5 * weight) * ((R_i + self.artificial_stress(sig_j)) @ e)
+                R_sum = R_i + self.artificial_stress(sig_j)
+                if R_sum.norm_sqr() > 0.0 and wall_i + wall_j < 0.5 and not opened:
+                    T_star += (0.5 * (fn - 0.5 * (self.s.kf[i] + self.s.kf[j]))) * (R_sum @ e)
             # the velocity of the pair's volume change and work: the contact velocity, or the pair
             # average (at a piston wall the contact's: the wall's own, or the free face's)
             U_pair = U_star
@@ -526,8 +518,11 @@ class ContactSPH:
             if ti.static(self.dim == 1):
                 R[0, 0] = tension.artificial_stress_uniaxial(sig[0, 0], eps)
             else:
-                rxx, ryy, rxy = tension.artificial_stress_plane(sig[0, 0], sig[1, 1], sig[0, 1], eps)
-                R = ti.Matrix([[rxx, rxy], [rxy, ryy]])
+                # a positive principal stress exists only where the mean is positive or the
+                # eigenvalues differ in sign (det < 0): the common compressed state skips the rest
+                if sig[0, 0] + sig[1, 1] > 0.0 or sig[0, 0] * sig[1, 1] - sig[0, 1] * sig[0, 1] < 0.0:
+                    rxx, ryy, rxy = tension.artificial_stress_plane(sig[0, 0], sig[1, 1], sig[0, 1], eps)
+                    R = ti.Matrix([[rxx, rxy], [rxy, ryy]])
         return R
 
     @ti.func

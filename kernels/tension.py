@@ -24,8 +24,12 @@ from __future__ import annotations
 
 from . import ops
 
-#: the exponent n of f^n (Monaghan 2000: n = 4 for the cubic spline)
-ARTIFICIAL_STRESS_POWER = 4
+
+
+def artificial_stress_weight(f):
+    """f^n with n = 4 (Monaghan 2000 for the cubic spline), as two products."""
+    f2 = f * f
+    return f2 * f2
 
 
 def artificial_stress_uniaxial(s_xx, eps):
