@@ -421,9 +421,6 @@ class ContactSPH:
             self.s.de[i] = 2.0 / rho_i * acc_e
             L = 2.0 * self.corrected_gradient(acc_L, acc_B)
             self.s.theta_dot[i] = L.trace()
-            if ti.static(self.cfg.spall):
-                if self.s.failed[i] != 0:  # a failed particle does not stretch: the crack opens instead
-                    self.s.theta_dot[i] = ti.min(self.s.theta_dot[i], 0.0)
             self.s.kn_next[i] = acc_B.trace() / self.dim
             if ti.static(self.cfg.artificial_stress > 0.0):
                 self.s.kf_next[i] = acc_F / ti.max(acc_B.trace(), 1e-30)
@@ -451,16 +448,14 @@ class ContactSPH:
             s_wall = ti.cast(0.0, self.real)
             if ti.static(self.traction_drive):
                 s_wall = -self.drive_col_P[ti.max(self.s.drive[i], self.s.drive[j], 0)]
-            sn_i = e.dot(sig_i @ e)
-            un, sn = riemann.contact_state_wall(Ui.dot(e), Uj.dot(e), sn_i, e.dot(sig_j @ e), Zi, Zj,
+            un, sn = riemann.contact_state_wall(Ui.dot(e), Uj.dot(e), e.dot(sig_i @ e), e.dot(sig_j @ e), Zi, Zj,
                                                 wall_i, wall_j, self.traction_drive, s_wall)
             # a contact cannot pull harder than the weaker side's pressure floor allows
             # (cavitation, spall; no floor for materials without one)
             sn = ti.min(sn, -ti.max(self.mat_pmin[self.s.mat[i]], self.mat_pmin[self.s.mat[j]]))
-            # a contact of a failed particle that would pull has opened: no traction, and a free
-            # surface to each side, whose face moves as that side's own characteristic says,
-            # u_i + (0 - s_i)/Z_i (its volume changes by its own release, not by the crack's
-            # opening); the flags are read only for a contact in tension
+            # a contact of a failed particle that would pull has opened: the pair is no pair (no
+            # traction, no volume change, no work: each side is a free surface, as where it has
+            # no neighbour); the flags are read only for a contact in tension
             opened = False
             if ti.static(self.cfg.spall):
                 if sn > 0.0:
@@ -497,8 +492,6 @@ class ContactSPH:
             if ti.static(self.cfg.continuity == "average"):
                 if wall_i + wall_j < 0.5:
                     U_pair = 0.5 * (Ui + Uj)
-            if opened:
-                U_pair += (Ui.dot(e) + (sn - sn_i) / Zi - U_pair.dot(e)) * e
             dUr = U_pair - Ui
             dL = w * dUr.outer_product(e)
             # two piston particles exchange nothing (the layer is rigid and prescribed; neighbouring
@@ -507,6 +500,12 @@ class ContactSPH:
             wc = w * 2.0 / (ni + self.clamped_norm(j)) * ti.select(wall_i + wall_j > 1.5, 0.0, 1.0)
             dU = wc * T_star
             de = wc * T_star.dot(dUr)
+            if opened:  # no neighbour across an open crack: each side is a free surface
+                dB = ti.Matrix.zero(self.real, self.dim, self.dim)
+                dF = 0.0
+                dL = ti.Matrix.zero(self.real, self.dim, self.dim)
+                dU = ti.Vector.zero(self.real, self.dim)
+                de = 0.0
         return dB, dF, dL, dU, de
 
     @ti.func

@@ -63,6 +63,10 @@ def test_the_report_shows_the_free_surface(thin_run, capsys):
     assert "Rear free surface (free_surface.csv):" in text
     summary = io.read_json(thin_run / "summary.json")["free_surface"]
     assert f"step u_fs {summary['u_fs_elastic_kms']:.4g} km/s" in text
+    assert ("pullback" in text) and ("no pullback" in text) == (summary["delta_u_fs_kms"] is None)
+    spall = io.read_json(thin_run / "summary.json")["spall"]
+    assert spall["spall_GPa"] == materials.DIAMOND_SPALL_GPA
+    assert f"Spall (strength {spall['spall_GPa']} GPa): {spall['failed_particles']} particles failed" in text
 
 
 def test_the_history_survives_a_checkpoint(thin_run):

@@ -268,8 +268,8 @@ def test_no_false_spall_below_the_spall_strength():
 
 def test_a_spalled_plate_has_a_free_scab():
     """After spall the scab flies off: the failed particles sit between the scab and the plate,
-    the scab moves as one (its velocity spread small against the pullback) and no particle has a
-    tension above the spall strength."""
+    the scab moves as one (its velocity spread small against the pullback), no particle has a
+    tension above the spall strength, and no internal energy has gone below zero."""
     use_runtime("f64")
     sim = spall.setup(D_um=0.1, length_um=SPALL_LENGTH_UM, options=diamond.DiamondScene().solver_options())
     c = spall.sound_speeds(spall.LINEAR_DIAMOND)[1]
@@ -280,3 +280,4 @@ def test_a_spalled_plate_has_a_free_scab():
     print(f"scab: {np.count_nonzero(scab)} particles, u {f['U'][scab, 0].mean():.3f} +- {f['U'][scab, 0].std():.3f}")
     assert np.all(-f["P"][f["drive"] < 0] < spall.LINEAR_DIAMOND.spall_GPa)
     assert f["U"][scab, 0].std() < 0.5 * run.pullback["delta_u_fs_kms"]
+    assert np.all(f["e"] >= 0.0)  # an open crack does no work and takes no volume
