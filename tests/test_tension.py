@@ -281,3 +281,27 @@ def test_a_spalled_plate_has_a_free_scab():
     assert np.all(-f["P"][f["drive"] < 0] < spall.LINEAR_DIAMOND.spall_GPa)
     assert f["U"][scab, 0].std() < 0.5 * run.pullback["delta_u_fs_kms"]
     assert np.all(f["e"] >= 0.0)  # an open crack does no work and takes no volume
+
+
+def test_the_tension_options_reach_the_scene_and_its_material():
+    """--artificial-stress, --spall-GPa and --no-spall set the scene's fields; the scene's
+    material carries the spall strength (the material's own by default, none with spall off);
+    bad values are refused naming the option."""
+    from tishock.commands import cli
+
+    parser = cli.build_parser()
+
+    def scene(*extra):
+        return cli.diamond_scene(parser.parse_args(["run", "diamond-1d", *extra]))
+
+    default = scene()
+    assert default.artificial_stress == 0.1 and default.spall
+    assert default.build_material().spall_GPa == M.DIAMOND_SPALL_GPA
+    assert default.solver_options().artificial_stress == 0.1
+    assert scene("--spall-GPa", "12").build_material().spall_GPa == 12.0
+    assert scene("--no-spall").build_material().spall_GPa is None
+    assert scene("--artificial-stress", "0").solver_options().artificial_stress == 0.0
+    with pytest.raises(ValueError, match=r"--artificial-stress=2.0 is not allowed"):
+        scene("--artificial-stress", "2")
+    with pytest.raises(ValueError, match="spall_GPa=-1"):
+        M.get("diamond").with_spall(-1.0)
