@@ -437,6 +437,7 @@ class ContactSPH:
         dL = ti.Matrix.zero(self.real, self.dim, self.dim)
         dU = ti.Vector.zero(self.real, self.dim)
         de = ti.cast(0.0, self.real)
+        slip = False
         r = d.norm()
         h = 0.5 * self.cfg.h_factor * (Di + self.spacing(j))
         if r < smoothing.SUPPORT * h and r > 0.0:
@@ -453,9 +454,10 @@ class ContactSPH:
             # a contact cannot pull harder than the weaker side's pressure floor allows
             # (cavitation, spall; no floor for materials without one)
             sn = ti.min(sn, -ti.max(self.mat_pmin[self.s.mat[i]], self.mat_pmin[self.s.mat[j]]))
-            # a contact of a failed particle that would pull has opened: the pair is no pair (no
-            # traction, no volume change, no work: each side is a free surface, as where it has
-            # no neighbour); the flags are read only for a contact in tension
+            # a contact of a failed particle that would pull has opened: no traction, no volume
+            # change and no work across it, while it stays in the normalisation B (so the volume
+            # change of the closed contacts is not scaled up to complete the missing ones, and
+            # matches their work); the flags are read only for a contact in tension
             opened = False
             if ti.static(self.cfg.spall):
                 if sn > 0.0:
@@ -472,6 +474,7 @@ class ContactSPH:
                 st = ti.cast(0.0, self.real)
                 if ti.static(self.cfg.strength):
                     Ztj = ti.sqrt(self.s.rho[j] * self.s.G[j])
+                    slip = Zti * Ztj == 0.0
                     if Zti + Ztj > 0.0:
                         ut, st = riemann.contact_state_wall(ut_i, ut_j, tv.dot(sig_i @ e), tv.dot(sig_j @ e), Zti, Ztj,
                                                             wall_i, wall_j, self.traction_drive, 0.0, False)
@@ -493,6 +496,12 @@ class ContactSPH:
                 if wall_i + wall_j < 0.5:
                     U_pair = 0.5 * (Ui + Uj)
             dUr = U_pair - Ui
+            if ti.static(self.dim == 2 and self.cfg.strength):
+                # a side without shear modulus (a fluid, a failed particle) carries no shear
+                # traction: the contact slips, so its tangential motion strains neither side
+                # (a solid's deviator would otherwise grow from it with no work booked)
+                if slip:
+                    dUr = dUr.dot(e) * e
             dL = w * dUr.outer_product(e)
             # two piston particles exchange nothing (the layer is rigid and prescribed; neighbouring
             # columns that move at different velocities would otherwise shear each other and book
@@ -500,9 +509,7 @@ class ContactSPH:
             wc = w * 2.0 / (ni + self.clamped_norm(j)) * ti.select(wall_i + wall_j > 1.5, 0.0, 1.0)
             dU = wc * T_star
             de = wc * T_star.dot(dUr)
-            if opened:  # no neighbour across an open crack: each side is a free surface
-                dB = ti.Matrix.zero(self.real, self.dim, self.dim)
-                dF = 0.0
+            if opened:  # an open crack: no traction, no volume change, no work across it
                 dL = ti.Matrix.zero(self.real, self.dim, self.dim)
                 dU = ti.Vector.zero(self.real, self.dim)
                 de = 0.0
@@ -664,6 +671,11 @@ class ContactSPH:
         self._apply_drive(t_ns)
         self._measure_motion()
         self._rates(int(skip_at_rest))
+
+    def measure_motion(self) -> None:
+        """The fastest motion of the current state (the energy floor's scale), as a rates
+        evaluation measures it: for a state just loaded from a checkpoint."""
+        self._measure_motion()
 
     def dt_cfl_ns(self) -> float:
         """The CFL time step of the last :meth:`check_state` (ns)."""

@@ -40,6 +40,21 @@ def test_restart_is_bit_for_bit(precision):
     use_runtime("f64")
 
 
+def test_a_restored_run_keeps_its_energy_floor():
+    """The loop guard's energy floor scales with the fastest motion: a simulation restored from
+    a checkpoint has the floor of the motion it restored, not that of a state at rest (which
+    stopped a resumed run whose released material sat a little below e = 0)."""
+    use_runtime("f64")
+    b = scene()
+    for _ in range(20):
+        b.step()
+    c = scene()
+    c.restore(b.checkpoint())
+    # b measured it at its last rates evaluation (the step's second stage), c at the step's end
+    assert c.solver.energy_floor_MJkg() == pytest.approx(b.solver.energy_floor_MJkg(), rel=1e-3)
+    assert c.solver.energy_floor_MJkg() < -1e-4
+
+
 def _cli(*args):
     return [sys.executable, "-m", "tishock.commands.cli", "run", *args, "--arch", "cpu", "--no-render"]
 

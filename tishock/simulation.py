@@ -360,6 +360,7 @@ class Simulation:
         self.piston_work, self.piston_impulse = float(ck["piston_work"]), np.array(ck["piston_impulse"])
         self.dt_ns = float(ck["dt_ns"])
         self.grid.set_geometry(ck["grid_origin"], float(ck["grid_cell"]), ck["grid_dims"], float(ck["grid_inv_cell"]))
+        self.solver.measure_motion()  # the loop guard's energy floor is the restored motion's
 
     def close(self) -> None:
         self.state.destroy()
