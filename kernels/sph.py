@@ -51,6 +51,15 @@ Integration: the two-stage SSP Runge-Kutta scheme (Heun), y1 = y0 + dt f(y0),
 y = (y0 + y1 + dt f(y1))/2, with ln(rho) integrated (so rho stays positive) and the von Mises
 radial return applied after each stage. dt = CFL min_i h_i / c_i.
 
+Tension (``tension``): with ``artificial_stress`` = eps > 0, a pair where either side has a
+positive principal stress adds the traction (f^4 - kf_ij) (R_i + R_j)/2 . e against the SPH
+tensile instability (kf: the share of the kernel normalisation f^4 weights, from the previous
+evaluation, so a regular lattice feels none of it). With ``spall``, a sample particle whose
+largest principal stress exceeds its material's spall strength fails (no deviator, no shear
+modulus, P >= 0); a contact of a failed particle that would pull opens (no traction, volume
+change or work across it), and a contact with a side without shear modulus slips (no tangential
+strain from it).
+
 Piston particles (drive >= 0) move with a prescribed velocity along the shock axis, taken from a
 table v[column, k] sampled uniformly in time (or set so that the piston applies a prescribed
 pressure, see :meth:`ContactSPH.apply_drive`), and act on the sample as a moving rigid wall: a
