@@ -11,7 +11,9 @@ interpolated by the arrival-aligned method unless told otherwise. Times count fr
 of the laser pulse. Defaults are the paper's values.
 
 Tension: the artificial stress (eps = 0.1, tishock.kernels.tension) against the SPH tensile
-instability, and spall at the material's spall strength (diamond 16.5 GPa), both switchable.
+instability, on by default; spall at the material's spall strength (diamond 16.5 GPa), off by
+default (``spall``): in the 2D slab the failed particles' neighbours still lose energy and stop
+the run (docs/tension.md).
 
 Numerics: the pair-average continuity and work (tishock.kernels.sph), CFL 0.3, h = 1.2 D. Work
 the scene does not need is left out: the 2D slab is simulated as its half x in [0, W/2] between two symmetry planes
@@ -90,7 +92,7 @@ class DiamondScene:
     h_factor: float = 1.2  # smoothing length h = h_factor D (kernel support 2h)
     continuity: str = "average"  # the velocity of the volume change and work (tishock.kernels.sph)
     artificial_stress: float = 0.1  # eps of the artificial stress against the tensile instability (0: off)
-    spall: bool = True  # the sample fails where its largest principal tension exceeds spall_GPa
+    spall: bool = False  # the sample fails where its largest principal tension exceeds spall_GPa (docs/tension.md)
     spall_GPa: float | None = None  # default: the material's (diamond 16.5 GPa, Abrosimov et al. 2014)
     n_piston_rows: int = 10
     half_slab: bool = True  # 2D: simulate x in [0, W/2] between two symmetry planes (the spot is symmetric)

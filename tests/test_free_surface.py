@@ -15,7 +15,7 @@ from tishock.commands import cli
 
 #: an 80 um diamond sample at 6e12 W/cm^2: the precursor reaches the rear face at 5.8 ns, the
 #: plastic wave 0.3 ns later
-THIN = ["run", "diamond-1d", "--D-um", "0.2", "--length-um", "80", "--t-end-ns", "8"]
+THIN = ["run", "diamond-1d", "--D-um", "0.2", "--length-um", "80", "--t-end-ns", "8", "--spall"]
 
 
 @pytest.fixture(scope="module")

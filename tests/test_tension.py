@@ -284,9 +284,9 @@ def test_a_spalled_plate_has_a_free_scab():
 
 
 def test_the_tension_options_reach_the_scene_and_its_material():
-    """--artificial-stress, --spall-GPa and --no-spall set the scene's fields; the scene's
-    material carries the spall strength (the material's own by default, none with spall off);
-    bad values are refused naming the option."""
+    """--artificial-stress, --spall and --spall-GPa set the scene's fields; the scene's material
+    carries the spall strength (none by default, the material's own with --spall, the given one
+    with --spall-GPa); bad values are refused naming the option."""
     from tishock.commands import cli
 
     parser = cli.build_parser()
@@ -295,11 +295,11 @@ def test_the_tension_options_reach_the_scene_and_its_material():
         return cli.diamond_scene(parser.parse_args(["run", "diamond-1d", *extra]))
 
     default = scene()
-    assert default.artificial_stress == 0.1 and default.spall
-    assert default.build_material().spall_GPa == M.DIAMOND_SPALL_GPA
+    assert default.artificial_stress == 0.1 and not default.spall
+    assert default.build_material().spall_GPa is None
     assert default.solver_options().artificial_stress == 0.1
+    assert scene("--spall").build_material().spall_GPa == M.DIAMOND_SPALL_GPA
     assert scene("--spall-GPa", "12").build_material().spall_GPa == 12.0
-    assert scene("--no-spall").build_material().spall_GPa is None
     assert scene("--artificial-stress", "0").solver_options().artificial_stress == 0.0
     with pytest.raises(ValueError, match=r"--artificial-stress=2.0 is not allowed"):
         scene("--artificial-stress", "2")

@@ -6,8 +6,8 @@ compile time (setup and first step) reported apart, then the median wall time of
 Reports particle-steps per second, device bytes per particle, and the exponent of the cost
 against N (a least-squares slope of log time per step against log N; 1 is linear).
 
-``--tension scene`` (the default) steps with the diamond scenes' tension treatment (the
-artificial stress and the spall check, tishock.kernels.tension); ``--tension off`` without them,
+``--tension on`` (the default) steps with the tension treatment (the artificial stress of the
+diamond scenes and the spall check, tishock.kernels.tension); ``--tension off`` without them,
 so that both in one run give the treatment's cost per step.
 """
 
@@ -25,11 +25,11 @@ DEFAULT_N = (10_000, 30_000, 100_000, 300_000)
 WIDTH_CELLS = 200  # slab width in particles (periodic along x)
 
 
-TENSION = ("scene", "off")
+TENSION = ("on", "off")
 
 
 def bench_case(n: int, precision: str, threads: int | None, arch: str = "cpu", steps: int = 8,
-               tension: str = "scene") -> dict:
+               tension: str = "on") -> dict:
     """One measurement: returns a row with n, precision, threads, arch, tension, particle_steps_per_s, ..."""
     from tishock import runtime
     from tishock.scenarios import diamond, piston
@@ -38,7 +38,8 @@ def bench_case(n: int, precision: str, threads: int | None, arch: str = "cpu", s
     D = 1.0
     rows = max(int(round(n / WIDTH_CELLS)) - 10, 20)
     t0 = time.perf_counter()
-    scene = diamond.DiamondScene(spall=tension == "scene", artificial_stress=0.1 if tension == "scene" else 0.0)
+    on = tension == "on"
+    scene = diamond.DiamondScene(spall=on, artificial_stress=diamond.DiamondScene().artificial_stress if on else 0.0)
     sim = piston.setup(scene.build_material(), u_p_kms=3.0, length_um=rows * D, D_um=D, dim=2, width_um=WIDTH_CELLS * D,
                        options=scene.solver_options())
     sim.skip_at_rest = False  # every particle does the whole step (the wave has just entered the slab)
@@ -69,7 +70,7 @@ def cost_exponent(rows: list[dict]) -> float | None:
     return float(np.polyfit(n, t, 1)[0])
 
 
-def run(sizes, precisions, threads_list, arch: str, tensions=("scene",)) -> list[dict]:
+def run(sizes, precisions, threads_list, arch: str, tensions=("on",)) -> list[dict]:
     rows = []
     for tension in tensions:
         rows += _run_one(sizes, precisions, threads_list, arch, tension)
@@ -101,12 +102,12 @@ def main(argv=None) -> int:
     p.add_argument("--threads", type=int, action="append", help="CPU threads (repeatable); default 1 and 2")
     p.add_argument("--arch", choices=["cpu", "gpu", "auto"], default="cpu")
     p.add_argument("--tension", action="append", choices=list(TENSION),
-                   help="the scenes' artificial stress and spall check, or neither (repeatable; default scene)")
+                   help="the scenes' artificial stress and the spall check, or neither (repeatable; default on)")
     p.add_argument("--json", metavar="FILE", help="write the rows as a JSON list")
     args = p.parse_args(argv)
     sizes = args.n or list(DEFAULT_N)
     threads = args.threads or ([1, 2] if args.arch == "cpu" else [None])
-    rows = run(sizes, args.precision or ["f64", "f32"], threads, args.arch, args.tension or ["scene"])
+    rows = run(sizes, args.precision or ["f64", "f32"], threads, args.arch, args.tension or ["on"])
     print(f"{'n':>9} {'prec':>4} {'thr':>3} {'arch':>6} {'tension':>7} {'Mpart-steps/s':>13} {'ms/step':>8} "
           f"{'compile s':>9} {'B/part':>6} {'exponent':>8}")
     for r in rows:

@@ -53,7 +53,7 @@ def _material_name(text: str) -> str:
 FLAGS = {"intensity_W_cm2": "--intensity", "D_um": "--D-um", "t_end_ns": "--t-end-ns", "Y_GPa": "--Y-GPa",
          "width_um": "--width-um", "depth_um": "--depth-um", "length_um": "--length-um",
          "extrapolate": "--extrapolate", "out": "--out", "artificial_stress": "--artificial-stress",
-         "spall_GPa": "--spall-GPa", "spall": "--no-spall"}
+         "spall_GPa": "--spall-GPa", "spall": "--spall"}
 
 
 def _in_flags(err: ValueError, options) -> ValueError:
@@ -175,9 +175,10 @@ def build_parser() -> argparse.ArgumentParser:
                              help="sample thickness along the shock (default 200 um)")
         dia.add_argument("--artificial-stress", type=_nonnegative_float, default=0.1, metavar="EPS",
                          help="eps of the artificial stress against the SPH tensile instability (default 0.1; 0: off)")
+        dia.add_argument("--spall", action="store_true",
+                         help="the sample fails in tension (spall; off by default, docs/tension.md)")
         dia.add_argument("--spall-GPa", type=_positive_float, default=None,
-                         help="spall strength, GPa (default the material's: diamond 16.5)")
-        dia.add_argument("--no-spall", action="store_true", help="the sample never fails in tension")
+                         help="spall strength, GPa, with --spall (default the material's: diamond 16.5)")
         dia.add_argument("--out", default=None, help="run folder (default runs/diamond_<dim>d_<I>)")
         dia.add_argument("--overwrite", action="store_true", help="replace an existing run folder")
         dia.add_argument("--resume", metavar="RUN_DIR", default=None,
@@ -268,7 +269,7 @@ def diamond_scene(args):
         options = dict(dim=dim, intensity_W_cm2=args.intensity, D_um=args.D_um, t_end_ns=args.t_end_ns,
                        Y_GPa=args.Y_GPa, eos=args.eos, profiles=args.profiles, extrapolate=args.extrapolate,
                        interpolation=args.interpolation, artificial_stress=args.artificial_stress,
-                       spall=not args.no_spall, spall_GPa=args.spall_GPa, **extra)
+                       spall=args.spall or args.spall_GPa is not None, spall_GPa=args.spall_GPa, **extra)
     try:
         scene = dataclasses.replace(base, **options) if base is not None else DiamondScene(**options)
         scene.check_intensity(scene.profile_table())
