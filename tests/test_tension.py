@@ -12,6 +12,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -116,8 +117,7 @@ def split_bar(u0_kms: float, t_ns: float, D_um: float = 0.1, jitter: float = 0.0
     scene = diamond.DiamondScene()
     opts = scene.solver_options()
     if artificial_stress is not None:
-        opts = type(opts)(cfl=opts.cfl, h_factor=opts.h_factor, continuity=opts.continuity,
-                          artificial_stress=artificial_stress)
+        opts = dataclasses.replace(opts, artificial_stress=artificial_stress)
     c_l = spall.sound_speeds(DIAMOND)[1]
     length = 2.0 * c_l * t_ns / 0.9
     n = int(round(length / D_um))

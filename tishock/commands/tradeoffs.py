@@ -220,6 +220,7 @@ def write_doc(records: list[dict], doc: Path, picture: Path) -> Path:
             "~1.5x between small runs are noise; f32 against f64 and the CFL rows are measured side by "
             "side.", "",
             markdown_table(records), "", f"![wall time against state error]({picture.name})", "",
+            "(The picture is written next to this file by `tishock tradeoffs`; it is not kept in the repository.)", "",
             "Reconstruction order: tishock's contact solver is first order (the Riemann problem takes the "
             "particles' own states); a second-order (MUSCL-type) reconstruction is not built, so that axis "
             "of the study is absent.", "", presets_section(records)]
