@@ -1,5 +1,5 @@
 """The command line: ``tishock run SCENE [options]`` here, and the commands with their own
-parsers (``tishock report|render|sweep|fit|tradeoffs|bench|gpu-check|ablator|eos``, see TOOLS).
+parsers (``tishock report|render|sweep|fit|tradeoffs|bench|gpu-check|ablator|eos|pci``, see TOOLS).
 
 Scenes: ``diamond-1d`` and ``diamond-2d`` (the paper's column and slab, run folder output),
 ``scene FILE`` (a TOML scene file), ``resume RUN_DIR`` (go on from a checkpoint), ``piston`` (a
@@ -53,7 +53,7 @@ def _material_name(text: str) -> str:
 FLAGS = {"intensity_W_cm2": "--intensity", "D_um": "--D-um", "t_end_ns": "--t-end-ns", "Y_GPa": "--Y-GPa",
          "width_um": "--width-um", "depth_um": "--depth-um", "length_um": "--length-um",
          "extrapolate": "--extrapolate", "out": "--out", "artificial_stress": "--artificial-stress",
-         "spall_GPa": "--spall-GPa", "spall": "--spall"}
+         "spall_GPa": "--spall-GPa", "spall": "--spall", "integrator": "--integrator"}
 
 
 def _in_flags(err: ValueError, options) -> ValueError:
@@ -131,6 +131,7 @@ TOOLS = {
     "gpu-check": ("gpu_check", "on a CUDA machine: the bench and a GPU vs CPU comparison"),
     "ablator": ("ablator", "the built-in ablator profiles: generate, features, plot"),
     "eos": ("eos", "the diamond generalized Mie-Grueneisen set: fit, plot, table"),
+    "pci": ("pci", "synthetic X-ray phase-contrast images of a 2D run, lineouts and fronts"),
 }
 
 
@@ -175,6 +176,9 @@ def build_parser() -> argparse.ArgumentParser:
                              help="sample thickness along the shock (default 200 um)")
         dia.add_argument("--artificial-stress", type=_nonnegative_float, default=0.1, metavar="EPS",
                          help="eps of the artificial stress against the SPH tensile instability (default 0.1; 0: off)")
+        dia.add_argument("--integrator", choices=["heun", "midpoint"], default=None,
+                         help="time integrator: heun (two rates evaluations per step) or midpoint (one); "
+                              "default the scene's (docs/tradeoffs.md)")
         dia.add_argument("--spall", action="store_true",
                          help="the sample fails in tension (spall; off by default, docs/tension.md)")
         dia.add_argument("--spall-GPa", type=_positive_float, default=None,
@@ -270,6 +274,8 @@ def diamond_scene(args):
                        Y_GPa=args.Y_GPa, eos=args.eos, profiles=args.profiles, extrapolate=args.extrapolate,
                        interpolation=args.interpolation, artificial_stress=args.artificial_stress,
                        spall=args.spall or args.spall_GPa is not None, spall_GPa=args.spall_GPa, **extra)
+        if args.integrator is not None:
+            options["integrator"] = args.integrator
     try:
         scene = dataclasses.replace(base, **options) if base is not None else DiamondScene(**options)
         scene.check_intensity(scene.profile_table())

@@ -1,0 +1,153 @@
+"""Synthetic X-ray phase-contrast images (tishock.pci, tishock pci) against independent answers:
+the propagation's invariants and the Fresnel edge (PHYSICS.md section 9), the paper's
+transmission, and the fronts of a tishock 2D run found in its image against its particle data."""
+
+import math
+
+import numpy as np
+import pytest
+
+from conftest import use_runtime
+from tishock import io, pci
+from tishock.commands import cli
+from tishock.run import run_scene
+from tishock.scenarios import diamond
+
+E, Z = 7.0, 110.0
+SQRT_LZ = math.sqrt(pci.wavelength_nm(E) * 1e-3 * Z * 1e3)
+
+
+def _step_intensity(dphi: float, dy: float = 0.02, n: int = 2 ** 15) -> tuple[np.ndarray, np.ndarray]:
+    """(y from the edge, intensity) behind a phase step of dphi over half of a periodic grid (the
+    other edge n dy / 2 away), edge halfway between two samples."""
+    y = (np.arange(n) - n // 2 + 0.5) * dy
+    u = np.where((y > 0) & (y < 0.5 * n * dy - dy), np.exp(1j * dphi), 1.0 + 0j)
+    return y, np.abs(pci.propagate(u[:, None], 1.0, dy, E, Z)[:, 0]) ** 2
+
+
+def test_optical_constants_and_transmission_of_diamond():
+    """Henke: carbon at 7 keV delta/rho = 4.250e-6, beta/rho = 9.21e-9 cm^3/g, mu/rho = 6.54 cm^2/g;
+    1.5 mm of diamond at rest transmits the paper's 3.1 +- 0.2 %."""
+    delta, beta = pci.optical_constants("C", E)
+    assert delta == pytest.approx(4.250e-6, rel=2e-3)
+    assert beta == pytest.approx(9.21e-9, rel=5e-3)
+    assert pci.mu_per_rho_cm2_g(beta, E) == pytest.approx(6.54, abs=0.01)
+    T = float(np.abs(pci.transmission(pci.project_plane(3.51, 1500.0), delta, beta, E)) ** 2)
+    assert T == pytest.approx(0.031, abs=0.002)
+    assert pci.wavelength_nm(E) == pytest.approx(0.17712, abs=1e-5) and SQRT_LZ == pytest.approx(4.41, abs=0.01)
+
+
+def test_propagation_keeps_the_mean_intensity():
+    rng = np.random.default_rng(1)
+    u = np.exp(1j * 30.0 * rng.random((256, 128)))  # a strong random phase object, no absorption
+    I = np.abs(pci.propagate(u, 0.25, 0.05, E, Z)) ** 2
+    assert abs(I.mean() - 1.0) < 1e-6
+
+
+@pytest.mark.parametrize("dphi", [0.5, math.pi / 2, 2.0, 3.0])
+def test_sharp_phase_step_at_the_edge_is_cos2_half_dphi(dphi):
+    """At the geometric edge the field is the mean of the two sides: I = cos^2(dphi / 2)."""
+    y, I = _step_intensity(dphi)
+    edge = 0.5 * (I[len(y) // 2 - 1] + I[len(y) // 2])  # the samples at -dy/2 and +dy/2
+    assert edge == pytest.approx(math.cos(dphi / 2) ** 2, abs=0.02)
+
+
+def test_weak_step_fringes_lie_half_a_fresnel_length_from_the_edge():
+    y, I = _step_intensity(0.05)
+    near = np.abs(y) < 2.0 * SQRT_LZ
+    lo, hi = y[near][np.argmin(I[near])], y[near][np.argmax(I[near])]
+    assert sorted([lo, hi]) == pytest.approx([-0.5 * SQRT_LZ, 0.5 * SQRT_LZ], abs=0.1 * SQRT_LZ)
+    assert lo * hi < 0  # one on each side
+
+
+def test_the_abel_matrix_projects_a_uniform_disc_to_its_chords():
+    r = np.arange(0, 100, 0.5)
+    x = np.array([0.0, 30.0, 99.0])
+    chords = pci.abel_matrix(r, 0.5, x).sum(axis=1)
+    assert chords == pytest.approx(2.0 * np.sqrt(99.75 ** 2 - x ** 2), rel=1e-9)
+
+
+@pytest.fixture(scope="module")
+def run_8ns(tmp_path_factory):
+    """A 2D slab at D = 1 um to 8 ns, 300 um wide (the spot axis 150 um from the symmetry plane),
+    frames at 5 and 8 ns."""
+    use_runtime("f64")
+    out = tmp_path_factory.mktemp("pci") / "run"
+    sim = diamond.setup(dim=2, D_um=1.0, t_end_ns=8.0, width_um=300.0, output_times_ns=(5.0, 8.0))
+    run_scene(sim, out, render=False, log=lambda *a: None)
+    return out
+
+
+def _image_fronts(run, t_ns, window):
+    frames = dict(io.read_pvd(run))
+    points, data = io.read_frame(frames[t_ns])
+    sample = pci.sample_from_frame(points, data, 1.0, 3.51, 1.2, 150.0, True)
+    image = pci.synthetic_image(sample, window, pci.Optics(geometry="axisymmetric"))
+    I = pci.lineout(image.relative, image.x_um, 150.0, 10.0)
+    fr = io.read_fronts(run / "fronts.csv")
+    k = int(np.argmin(np.abs(fr["t_ns"] - t_ns)))
+    found = [f["y_um"] for f in pci.find_fronts(image.y_um, I, SQRT_LZ)[:2]]
+    return np.array(found), np.array([fr["y_elastic_um"][k], fr["y_plastic_um"][k]]), image
+
+
+def test_run_fronts_in_the_image_within_one_D_after_the_measured_offset(run_8ns):
+    """The rule's offset (image front - particle front) is measured at 5 ns and applied at 8 ns:
+    elastic and plastic fronts then lie within D = 1 um of the particle data's."""
+    img5, par5, _ = _image_fronts(run_8ns, 5.0, (140.0, 160.0, 30.0, 100.0))
+    img8, par8, image = _image_fronts(run_8ns, 8.0, (140.0, 160.0, 60.0, 170.0))
+    offset = img5 - par5
+    assert np.all(np.abs(offset) < 3.0)  # the rule's own offset: a front's steepest point vs u/2
+    assert np.all(np.abs(img8 - offset - par8) < 1.0), (img8, offset, par8)
+    assert image.transmission_at_rest == pytest.approx(0.031, abs=0.002)
+
+
+def test_a_detector_png_reads_back_to_the_same_fronts(run_8ns, tmp_path):
+    _, _, image = _image_fronts(run_8ns, 8.0, (140.0, 160.0, 60.0, 170.0))
+    square = pci.square_pixels(image.relative, 0.25, 0.05)
+    y_sq = image.y_um[0] - 0.5 * 0.05 + 0.25 * (np.arange(square.shape[0]) + 0.5)
+    pci.write_detector_png(tmp_path / "d.png", square, 0.25)
+    counts, pixel = pci.read_detector_image(tmp_path / "d.png")
+    assert pixel == pytest.approx(0.25, rel=1e-6) and counts.shape == square.shape
+    x = image.x_um[0] + pixel * np.arange(counts.shape[1])
+    want = [f["y_um"] for f in pci.find_fronts(y_sq, pci.lineout(square, x, 150.0, 10.0), SQRT_LZ)]
+    got = [f["y_um"] for f in pci.find_fronts(y_sq, pci.lineout(counts, x, 150.0, 10.0), SQRT_LZ)]
+    assert got[:2] == pytest.approx(want[:2], abs=0.05)
+
+
+def test_the_command_writes_images_lineouts_and_fronts(run_8ns):
+    assert cli.main(["pci", str(run_8ns), "--t-ns", "8", "--window", "140", "160", "60", "170"]) == 0
+    report = io.read_json(run_8ns / "pci" / "fronts.json")
+    entry = report["times"][0]
+    assert entry["elastic"]["offset_um"] == pytest.approx(entry["elastic"]["y_image_um"] - entry["elastic"]["y_particles_um"])
+    assert abs(entry["elastic"]["offset_um"]) < 3.0 and abs(entry["plastic"]["offset_um"]) < 3.0
+    for name in ("pci_8ns.png", "lineout_8ns.csv", "lineouts.png"):
+        assert (run_8ns / "pci" / name).is_file()
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["--t-ns", "7"], ["--t-ns=7", "5, 8"]),
+    (["--distance-mm", "-110"], ["--distance-mm", "-110", "> 0"]),
+    (["--window", "140", "160", "100", "105"], ["--window=140 160 100 105", "17.7 um"]),
+    (["--energy-keV", "40"], ["--energy-keV=40", "30 keV"]),
+])
+def test_bad_input_exits_2_before_any_work(run_8ns, argv, words, capsys):
+    sentinel = run_8ns / "pci" / "fronts.json"
+    sentinel.parent.mkdir(exist_ok=True)
+    before = sentinel.read_bytes() if sentinel.exists() else None
+    assert _exit_code(["pci", str(run_8ns), *argv]) == 2
+    err = capsys.readouterr().err
+    assert all(w in err for w in words), err
+    assert (sentinel.read_bytes() if sentinel.exists() else None) == before
+
+
+def _exit_code(argv) -> int:
+    """The command's exit code, argparse's refusals (SystemExit) included."""
+    try:
+        return cli.main(argv)
+    except SystemExit as stop:
+        return stop.code
+
+
+def test_a_missing_run_folder_exits_2(tmp_path, capsys):
+    assert _exit_code(["pci", str(tmp_path / "nowhere")]) == 2
+    assert "RUN_DIR=" in capsys.readouterr().err

@@ -1,0 +1,223 @@
+"""``tishock pci RUN_DIR``: synthetic X-ray phase-contrast images of a 2D run's frames, as the
+experiment's detector recorded them (tishock.pci, docs/pci.md).
+
+Writes into RUN_DIR/pci/: ``pci_<t>ns.png`` (16-bit greyscale, the flat field at 16384 counts,
+square pixels of --dx-um, the pixel size in the file), ``lineout_<t>ns.csv`` (y_um, relative
+intensity and the light's displacement along the spot axis band), ``lineouts.png`` and
+``fronts.json`` (the fronts the rule finds in each image, the particle data's fronts at that
+time and their offsets). Bad input is refused (exit 2) before anything is computed or written.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from tishock import io, pci
+
+#: the Henke tables' span (keV)
+E_RANGE_KEV = (0.03, 30.0)
+
+
+def _positive(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"{text} is not allowed; give a number > 0")
+    return value
+
+
+def _nonnegative(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not (math.isfinite(value) and 0 <= value < 0.1):
+        raise argparse.ArgumentTypeError(f"{text} is not allowed; give a relative FWHM in [0, 0.1)")
+    return value
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="tishock pci", description=__doc__.splitlines()[0])
+    p.add_argument("run_dir", help="a finished 2D run folder (frames.pvd, scene.toml)")
+    p.add_argument("--t-ns", type=float, nargs="+", default=None, help="frame times (default: every frame)")
+    p.add_argument("--distance-mm", type=_positive, default=pci.DISTANCE_MM, help="sample to detector (default 110)")
+    p.add_argument("--energy-keV", type=_positive, default=pci.E_KEV, help="photon energy (default 7)")
+    p.add_argument("--geometry", choices=pci.GEOMETRIES, default="axisymmetric",
+                   help="axisymmetric: the x-y field as the r-y field of the round spot (default, the "
+                        "experiment); plane: uniform along the beam over the thickness")
+    p.add_argument("--window", type=float, nargs=4, metavar=("X0", "X1", "Y0", "Y1"), default=None,
+                   help="imaged region, um (default: the spot axis +-50 um, the sample's depth)")
+    p.add_argument("--band-um", type=_positive, default=10.0, help="width of the lineout band about the axis")
+    p.add_argument("--thickness-um", type=_positive, default=pci.THICKNESS_UM, help="sample along the beam")
+    p.add_argument("--material", default="C", help="chemical formula for delta, beta (default C)")
+    p.add_argument("--bandwidth", type=_nonnegative, default=0.0, help="relative FWHM of the spectrum (default 0)")
+    p.add_argument("--beam-fwhm-um", type=_positive, default=pci.BEAM_FWHM_UM)
+    p.add_argument("--detector-fwhm-um", type=_positive, default=pci.DETECTOR_FWHM_UM)
+    p.add_argument("--dy-um", type=_positive, default=0.05, help="grid spacing along y (default 0.05)")
+    p.add_argument("--dx-um", type=_positive, default=0.25,
+                   help="grid spacing along x and the PNG's pixel (default 0.25, a multiple of --dy-um)")
+    return p
+
+
+def _frames(run: Path, times) -> list[tuple[float, Path]]:
+    """The frames asked for (all when times is None); ValueError naming --t-ns otherwise."""
+    if not run.is_dir():
+        raise ValueError(f"RUN_DIR={str(run)!r} is not a folder; give a finished run folder")
+    frames = io.read_pvd(run)
+    if not frames or not (run / "scene.toml").is_file():
+        raise ValueError(f"RUN_DIR={str(run)!r} holds no frames.pvd or scene.toml; give a finished run folder")
+    if times is None:
+        return frames
+    have = [t for t, _ in frames]
+    out = []
+    for t in times:
+        match = [f for f in frames if abs(f[0] - t) <= 1e-6 * max(1.0, abs(t))]
+        if not match:
+            raise ValueError(f"--t-ns={t:g} is not allowed: the run has frames at {', '.join(f'{v:g}' for v in have)} ns")
+        out.append(match[0])
+    return out
+
+
+def _check_optics(args) -> pci.Optics:
+    if not E_RANGE_KEV[0] <= args.energy_keV <= E_RANGE_KEV[1]:
+        raise ValueError(f"--energy-keV={args.energy_keV:g} is not allowed; the Henke tables span "
+                         f"{E_RANGE_KEV[0]}-{E_RANGE_KEV[1]:g} keV")
+    m = args.dx_um / args.dy_um
+    if abs(m - round(m)) > 1e-6 or round(m) < 1:
+        raise ValueError(f"--dx-um={args.dx_um:g} is not allowed; it must be a whole multiple of --dy-um={args.dy_um:g}")
+    try:
+        pci.optical_constants(args.material, args.energy_keV)
+    except Exception as err:  # a formula periodictable cannot parse
+        raise ValueError(f"--material={args.material!r} is not allowed ({err}); give a chemical formula such as C") from None
+    return pci.Optics(E_keV=args.energy_keV, z_mm=args.distance_mm, geometry=args.geometry,
+                      thickness_um=args.thickness_um, material=args.material, beam_fwhm_um=args.beam_fwhm_um,
+                      detector_fwhm_um=args.detector_fwhm_um, bandwidth=args.bandwidth, dy_um=args.dy_um,
+                      dx_um=args.dx_um)
+
+
+def _sample(run: Path, frame: Path) -> pci.Sample:
+    from tishock.scenarios import diamond
+
+    scene = diamond.DiamondScene(**io.read_scene_table(run / "scene.toml"))
+    if scene.dim != 2:
+        raise ValueError(f"RUN_DIR={str(run)!r} is a {scene.dim}D run; the images need a 2D frame")
+    manifest = io.read_json(run / "manifest.json") if (run / "manifest.json").is_file() else {}
+    plane = manifest.get("mirror_plane_x_um")
+    points, data = io.read_frame(frame)
+    axis = float(plane) if plane is not None else 0.5 * (points[:, 0].min() + points[:, 0].max())
+    return pci.sample_from_frame(points, data, scene.D_um, scene.build_material().rho0, scene.h_factor,
+                                 axis, plane is not None)
+
+
+def _window(args, sample: pci.Sample, optics: pci.Optics, t_ns: float) -> tuple[float, ...]:
+    """The window asked for (default: axis +-50 um, the interior's depth), inside the interior and
+    at least 4 sqrt(lambda z) along y (the rule's reference) and --band-um along x."""
+    x0, x1, y0, y1 = sample.interior_um()
+    if args.window is None:
+        w = (max(x0, sample.axis_x_um - 50.0), min(x1, sample.axis_x_um + 50.0), y0, y1)
+    else:
+        w = tuple(args.window)
+    fresnel = math.sqrt(pci.wavelength_nm(optics.E_keV) * 1e-3 * optics.z_mm * 1e3)
+    inside = x0 <= w[0] < w[1] <= x1 and y0 <= w[2] < w[3] <= y1
+    if not inside or w[3] - w[2] < 4.0 * fresnel or w[1] - w[0] < args.band_um:
+        raise ValueError(f"--window={' '.join(f'{v:g}' for v in w)} is not allowed at t = {t_ns:g} ns: it must lie in "
+                         f"the sample's interior x {x0:.1f}..{x1:.1f}, y {y0:.1f}..{y1:.1f} um, span at least "
+                         f"4 sqrt(lambda z) = {4 * fresnel:.1f} um along y and --band-um={args.band_um:g} along x "
+                         f"(the propagation pads it by lambda z / (2 d) itself)")
+    return w
+
+
+def _particle_fronts(run: Path, t_ns: float) -> dict:
+    path = run / "fronts.csv"
+    if not path.is_file():
+        return {"elastic": None, "plastic": None}
+    fr = io.read_fronts(path)
+    k = np.flatnonzero(np.abs(fr["t_ns"] - t_ns) <= 1e-6 * max(1.0, t_ns))
+    pick = (lambda c: float(fr[c][k[0]]) if len(k) and np.isfinite(fr[c][k[0]]) else None)
+    return {"elastic": pick("y_elastic_um"), "plastic": pick("y_plastic_um")}
+
+
+def _csv(path: Path, y, I, E) -> None:
+    text = "y_um,relative_intensity,displacement_um\n" + "".join(f"{a:.4f},{b:.6g},{c:.6g}\n" for a, b, c in zip(y, I, E))
+    io.atomic_write_bytes(path, text.encode())
+
+
+def _plot(path: Path, rows) -> None:
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(8, 2.2 * len(rows)), constrained_layout=True)
+    FigureCanvasAgg(fig)
+    for k, (t_ns, y, I, found, particles) in enumerate(rows):
+        ax = fig.add_subplot(len(rows), 1, k + 1)
+        ax.plot(y, I, lw=0.8, color="k")
+        for f in found:
+            ax.axvline(f["y_um"], color="tab:orange", lw=0.8)
+        for name, colour in (("elastic", "tab:red"), ("plastic", "tab:blue")):
+            if particles[name] is not None:
+                ax.axvline(particles[name], color=colour, ls="--", lw=0.8)
+        ax.set_title(f"t = {t_ns:g} ns (orange: image fronts; dashed: particle data)", fontsize=9)
+        ax.set_ylabel("I / flat field")
+    ax.set_xlabel("y, um")
+    with io.atomic_path(path) as tmp:
+        fig.savefig(tmp, format="png", dpi=110)
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    run = Path(args.run_dir)
+    try:  # every check before any image is computed or any file written
+        frames = _frames(run, args.t_ns)
+        optics = _check_optics(args)
+        jobs = []
+        for t_ns, frame in frames:
+            sample = _sample(run, frame)
+            jobs.append((t_ns, sample, _window(args, sample, optics, t_ns)))
+    except ValueError as err:
+        print(f"tishock pci: error: {err}", file=sys.stderr)
+        return 2
+    out = run / "pci"
+    fresnel = math.sqrt(pci.wavelength_nm(optics.E_keV) * 1e-3 * optics.z_mm * 1e3)
+    report, rows = [], []
+    for t_ns, sample, window in jobs:
+        image = pci.synthetic_image(sample, window, optics)
+        I = pci.lineout(image.relative, image.x_um, sample.axis_x_um, args.band_um)
+        found = pci.find_fronts(image.y_um, I, fresnel)
+        particles = _particle_fronts(run, t_ns)
+        name = f"pci_{t_ns:g}ns"
+        pci.write_detector_png(out / f"{name}.png", pci.square_pixels(image.relative, optics.dx_um, optics.dy_um),
+                               optics.dx_um)
+        _csv(out / f"lineout_{t_ns:g}ns.csv", image.y_um, I, pci.displacement_um(image.y_um, I, 4.0 * fresnel))
+        entry = {"t_ns": t_ns, "image": f"{name}.png", "pixel_um": optics.dx_um, "window_um": window,
+                 "x0_um": float(image.x_um[0]), "y0_um": float(image.y_um[0]), "fronts_image": found,
+                 "transmission_at_rest": image.transmission_at_rest}
+        for k, wave in enumerate(("elastic", "plastic")):
+            y_img = found[k]["y_um"] if k < len(found) else None
+            y_par = particles[wave]
+            entry[wave] = {"y_image_um": y_img, "y_particles_um": y_par,
+                           "offset_um": None if y_img is None or y_par is None else y_img - y_par}
+        report.append(entry)
+        rows.append((t_ns, image.y_um, I, found, particles))
+        print(f"t = {t_ns:g} ns: fronts in the image at " + (", ".join(f"{f['y_um']:.2f}" for f in found) or "none")
+              + f" um; particle data: elastic {particles['elastic']}, plastic {particles['plastic']}")
+    delta, beta = pci.optical_constants(optics.material, optics.E_keV)
+    io.write_json_atomic(out / "fronts.json", {
+        "optics": {**optics.__dict__, "delta_per_rho_cm3_g": delta, "beta_per_rho_cm3_g": beta,
+                   "mu_per_rho_cm2_g": pci.mu_per_rho_cm2_g(beta, optics.E_keV), "sqrt_lambda_z_um": fresnel,
+                   "band_um": args.band_um, "counts_per_unit": pci.COUNTS_PER_UNIT},
+        "rule": "fronts.find_fronts: peaks of the light's displacement, at their source (docs/pci.md)",
+        "times": report})
+    _plot(out / "lineouts.png", rows)
+    print(f"wrote {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,447 @@
+"""Synthetic X-ray phase-contrast images of a 2D frame, made as the experiment made its images
+(PHYSICS.md section 9; docs/pci.md).
+
+A parallel monochromatic beam crosses the sample along z, perpendicular to the 2D slab (x, y);
+the sample imprints t(x, y) = exp(-i k (delta/rho) P - k (beta/rho) P), P = int rho dz the
+projected density; the field travels z to the detector in free space (angular spectrum); the
+detector records the intensity blurred by its resolution. Every function here is plain numpy on
+arrays, units in the names (um, g/cm^3, keV, mm; P in g/cm^2).
+
+Sources: Henke, Gullikson & Davis, At. Data Nucl. Data Tables 54, 181 (1993) and the CXRO X-ray
+data booklet, section 1.7 (optical constants from f1, f2); Goodman, Introduction to Fourier
+Optics, 3rd ed. (2005), section 3.10 (angular spectrum); Voelz & Roggemann, Appl. Opt. 48, 6132
+(2009) (sampling of the transfer function); Dasch, Appl. Opt. 31, 1146 (1992) (onion-peeling
+projection); Paganin, Coherent X-Ray Optics (2006), section 2.2 (transport of intensity).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from tishock.kernels import smoothing
+
+#: h c in keV nm (CODATA 2018)
+HC_KEV_NM = 1.239841984
+#: classical electron radius, cm (CODATA 2018)
+R_E_CM = 2.8179403262e-13
+#: Avogadro's number, 1/mol
+N_A = 6.02214076e23
+#: the experiment (the paper, "Compact Phase-Contrast Imaging"): 7 keV, LiF detector 110 mm behind
+#: the target resolving 0.4 um (FWHM), beam FWHM 600 um at the sample, 1500 um of diamond along it
+E_KEV, DISTANCE_MM, DETECTOR_FWHM_UM, BEAM_FWHM_UM, THICKNESS_UM = 7.0, 110.0, 0.4, 600.0, 1500.0
+GEOMETRIES = ("plane", "axisymmetric")
+
+
+# ----------------------------------------------------------------------------- optical constants
+
+def wavelength_nm(E_keV: float) -> float:
+    """lambda = h c / E (1.23984 nm keV / E): 0.17712 nm at 7 keV."""
+    return HC_KEV_NM / E_keV
+
+
+def optical_constants(formula: str, E_keV: float) -> tuple[float, float]:
+    """(delta/rho, beta/rho) in cm^3/g of a compound at photon energy E (keV), from the Henke
+    tables' atomic scattering factors f1, f2 (CXRO data booklet, section 1.7):
+
+        delta = r_e lambda^2 N_A rho / (2 pi) * sum_j n_j f1_j / sum_j n_j A_j,   beta likewise with f2
+
+    n_j atoms of atomic mass A_j (g/mol) per formula unit. The f1, f2 (Henke et al. 1993, CXRO's
+    updated files) and the masses come from the ``periodictable`` package. Carbon at 7 keV:
+    f1 = 6.0247, f2 = 0.01306, delta/rho = 4.250e-6, beta/rho = 9.21e-9 (PHYSICS.md section 9).
+    """
+    import periodictable
+
+    lam_cm = wavelength_nm(E_keV) * 1e-7
+    atoms = periodictable.formula(formula).atoms
+    if not atoms:
+        raise ValueError(f"material={formula!r} is not allowed; give a chemical formula such as C or LiF")
+    f1 = f2 = mass = 0.0
+    for element, n in atoms.items():
+        a, b = element.xray.scattering_factors(energy=E_keV)
+        if not (np.isfinite(a) and np.isfinite(b)):
+            raise ValueError(f"E_keV={E_keV!r} is not allowed for {element}: the Henke tables span 0.03-30 keV")
+        f1, f2, mass = f1 + n * float(a), f2 + n * float(b), mass + n * element.mass
+    scale = R_E_CM * lam_cm ** 2 * N_A / (2.0 * math.pi * mass)
+    return scale * f1, scale * f2
+
+
+def mu_per_rho_cm2_g(beta_per_rho_cm3_g: float, E_keV: float) -> float:
+    """Mass attenuation by photoabsorption, mu/rho = 4 pi (beta/rho) / lambda (cm^2/g): 6.54 for
+    carbon at 7 keV."""
+    return 4.0 * math.pi * beta_per_rho_cm3_g / (wavelength_nm(E_keV) * 1e-7)
+
+
+# ----------------------------------------------------------------------- the field on a grid
+
+def grid_density(x_um, y_um, rho_g_cc, D0_um: float, rho0_g_cc: float, h_factor: float,
+                 x_grid_um, y_grid_um, chunk: int = 4_000_000) -> np.ndarray:
+    """The particles' density on the grid (len(y_grid), len(x_grid)) by the SPH kernel,
+    Shepard-normalised (Monaghan, Rep. Prog. Phys. 68, 1703 (2005), eq. 2.3):
+
+        rho(r) = sum_j V_j rho_j W(r - r_j, h_j) / sum_j V_j W(r - r_j, h_j)
+
+    with the code's cubic spline W (support 2 h), V_j = m / rho_j, D_j = sqrt(V_j) and
+    h_j = h_factor D_j: the particles of a tishock scene share one mass m = rho0 D0^2 (one lattice
+    at rho0). The normalisation keeps a uniform field exact on a disordered set. Grid points no
+    particle reaches are NaN. The grids must be uniform.
+    """
+    x_grid_um, y_grid_um = np.asarray(x_grid_um, float), np.asarray(y_grid_um, float)
+    dx, dy = x_grid_um[1] - x_grid_um[0], y_grid_um[1] - y_grid_um[0]
+    V = rho0_g_cc * D0_um ** 2 / np.asarray(rho_g_cc, float)
+    h = h_factor * np.sqrt(V)
+    reach = smoothing.SUPPORT * h
+    near = ((x_um > x_grid_um[0] - reach) & (x_um < x_grid_um[-1] + reach)
+            & (y_um > y_grid_um[0] - reach) & (y_um < y_grid_um[-1] + reach))
+    x, y, rho, V, h = x_um[near], y_um[near], np.asarray(rho_g_cc, float)[near], V[near], h[near]
+    ix0, iy0 = np.rint((x - x_grid_um[0]) / dx).astype(int), np.rint((y - y_grid_um[0]) / dy).astype(int)
+    nx_off, ny_off = int(np.ceil(reach.max() / dx)) if len(h) else 0, int(np.ceil(reach.max() / dy)) if len(h) else 0
+    ox, oy = np.meshgrid(np.arange(-nx_off, nx_off + 1), np.arange(-ny_off, ny_off + 1))
+    ox, oy = ox.ravel(), oy.ravel()
+    num = np.zeros(len(y_grid_um) * len(x_grid_um))
+    den = np.zeros_like(num)
+    step = max(1, chunk // max(len(x), 1))
+    for k in range(0, len(ox), step):
+        gx = ix0[:, None] + ox[None, k:k + step]
+        gy = iy0[:, None] + oy[None, k:k + step]
+        r = np.hypot(x_grid_um[0] + gx * dx - x[:, None], y_grid_um[0] + gy * dy - y[:, None])
+        w = V[:, None] * smoothing.cubic_spline(r, h[:, None], 2)
+        ok = (gx >= 0) & (gx < len(x_grid_um)) & (gy >= 0) & (gy < len(y_grid_um)) & (w > 0)
+        flat = (gy * len(x_grid_um) + gx)[ok]
+        num += np.bincount(flat, (w * rho[:, None])[ok], minlength=len(num))
+        den += np.bincount(flat, w[ok], minlength=len(num))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        out = np.where(den > 0, num / den, np.nan)
+    return out.reshape(len(y_grid_um), len(x_grid_um))
+
+
+# ------------------------------------------------------------------------------- projection
+
+def project_plane(rho_g_cc, thickness_um: float) -> np.ndarray:
+    """P = int rho dz = rho L (g/cm^2): the field uniform along the beam over the thickness L."""
+    return np.asarray(rho_g_cc) * thickness_um * 1e-4
+
+
+def abel_matrix(r_um, dr_um: float, x_um) -> np.ndarray:
+    """A (len(x), len(r)): the chord lengths (um) of the line at distance |x| from the axis through
+    the annuli [r_k - dr/2, r_k + dr/2] (onion peeling, Dasch 1992):
+
+        A_ik = 2 (sqrt(max(r_out^2 - x_i^2, 0)) - sqrt(max(r_in^2 - x_i^2, 0)))
+
+    so that int f(sqrt(x^2 + z^2)) dz = sum_k A_ik f_k for f constant on each annulus."""
+    x2 = np.asarray(x_um, float)[:, None] ** 2
+    r = np.asarray(r_um, float)[None, :]
+    r_in, r_out = np.maximum(r - 0.5 * dr_um, 0.0), r + 0.5 * dr_um
+    return 2.0 * (np.sqrt(np.maximum(r_out ** 2 - x2, 0.0)) - np.sqrt(np.maximum(r_in ** 2 - x2, 0.0)))
+
+
+def project_axisymmetric(rho_g_cc, r_um, x_um, rho0_g_cc: float, thickness_um: float) -> np.ndarray:
+    """P(x, y) = rho0 L + int (rho(r, y) - rho0) dz, r = sqrt(x^2 + z^2) (g/cm^2) at the distances
+    x_um from the axis: the field rho (y, r) on the radii r_um (uniform, from the axis out) taken as
+    the r-y field of a round spot and projected by the forward Abel transform (abel_matrix). This
+    approximates the round spot by the plane-strain slab (a slab's lateral release is not a round
+    spot's). Beyond the field's radius the sample is at rest (rho0), out to the thickness L."""
+    r = np.asarray(r_um, float)
+    if r[-1] > 0.5 * thickness_um:
+        raise ValueError(f"the field's radius {r[-1]:.1f} um exceeds half the thickness along the beam "
+                         f"({0.5 * thickness_um:g} um)")
+    excess = np.asarray(rho_g_cc, float) - rho0_g_cc
+    return (rho0_g_cc * thickness_um + excess @ abel_matrix(r, r[1] - r[0], x_um).T) * 1e-4
+
+
+def transmission(P_g_cm2, delta_per_rho_cm3_g: float, beta_per_rho_cm3_g: float, E_keV: float) -> np.ndarray:
+    """t = exp(-i k (delta/rho) P - k (beta/rho) P), k = 2 pi / lambda (PHYSICS.md section 9)."""
+    k_per_cm = 2.0 * math.pi / (wavelength_nm(E_keV) * 1e-7)
+    P = np.asarray(P_g_cm2, float)
+    return np.exp(-k_per_cm * P * (1j * delta_per_rho_cm3_g + beta_per_rho_cm3_g))
+
+
+# ------------------------------------------------------------------------------ propagation
+
+def _frequencies(shape, dx_um: float, dy_um: float):
+    """(fy, fx) in 1/um, broadcastable to `shape` = (ny, nx)."""
+    return np.fft.fftfreq(shape[0], dy_um)[:, None], np.fft.fftfreq(shape[1], dx_um)[None, :]
+
+
+def propagate(u, dx_um: float, dy_um: float, E_keV: float, z_mm: float) -> np.ndarray:
+    """Free-space Fresnel propagation by the angular-spectrum transfer function (Goodman 2005,
+    eq. 4-21), U_z = F^-1{F{u} H}, H = exp(-i pi lambda z (fx^2 + fy^2)), on the periodic grid of
+    u (ny, nx): the caller pads the field (pad_px) so that nothing wraps around. The transfer
+    function is unitary: the mean intensity is kept."""
+    lam_um = wavelength_nm(E_keV) * 1e-3
+    fy, fx = _frequencies(np.shape(u), dx_um, dy_um)
+    H = np.exp(-1j * math.pi * lam_um * z_mm * 1e3 * (fx ** 2 + fy ** 2))
+    return np.fft.ifft2(np.fft.fft2(u) * H)
+
+
+def pad_px(E_keV: float, z_mm: float, d_um: float) -> int:
+    """Padding (pixels, each side) of a grid of spacing d: lambda z / (2 d), the largest lateral
+    shift lambda z f_max (f_max = 1/(2 d)) the grid can represent. The padded window is then at
+    least lambda z / d, where the transfer function is sampled without aliasing (Voelz &
+    Roggemann 2009): 390 um at 7 keV, 110 mm and d = 0.05 um."""
+    return int(math.ceil(wavelength_nm(E_keV) * 1e-3 * z_mm * 1e3 / (2.0 * d_um * d_um)))
+
+
+def gaussian_blur(image, dx_um: float, dy_um: float, fwhm_um: float) -> np.ndarray:
+    """The image convolved with a Gaussian of this FWHM (sigma = FWHM / sqrt(8 ln 2); 0.17 um for
+    the detector's 0.4 um), by its transfer function exp(-2 pi^2 sigma^2 f^2) (periodic grid)."""
+    sigma = fwhm_um / math.sqrt(8.0 * math.log(2.0))
+    fy, fx = _frequencies(np.shape(image), dx_um, dy_um)
+    return np.fft.ifft2(np.fft.fft2(image) * np.exp(-2.0 * math.pi ** 2 * sigma ** 2 * (fx ** 2 + fy ** 2))).real
+
+
+def beam_intensity(x_um, y_um, centre_um: tuple[float, float], fwhm_um: float) -> np.ndarray:
+    """The beam's Gaussian profile, I = exp(-4 ln 2 ((x - xc)^2 + (y - yc)^2) / FWHM^2), (ny, nx)."""
+    x = np.asarray(x_um, float)[None, :] - centre_um[0]
+    y = np.asarray(y_um, float)[:, None] - centre_um[1]
+    return np.exp(-4.0 * math.log(2.0) * (x ** 2 + y ** 2) / fwhm_um ** 2)
+
+
+def spectrum(E_keV: float, bandwidth: float, n: int = 5) -> tuple[np.ndarray, np.ndarray]:
+    """(energies keV, weights summing to 1) of a Gaussian spectrum of relative FWHM `bandwidth`
+    by Gauss-Hermite quadrature (n nodes); one node for a monochromatic beam (bandwidth 0)."""
+    if bandwidth == 0:
+        return np.array([E_keV]), np.array([1.0])
+    nodes, weights = np.polynomial.hermite_e.hermegauss(n)
+    sigma = bandwidth / math.sqrt(8.0 * math.log(2.0))
+    return E_keV * (1.0 + sigma * nodes), weights / weights.sum()
+
+
+def periodic_join(P, n_px: int, axis: int) -> np.ndarray:
+    """P with its outer n_px pixels at both ends of `axis` blended (raised cosine) into the mean of
+    its two end values, so that the periodic grid of the propagation sees no step at the seam
+    (which would diffract into the window). The blend's gradient is gentle: its deflection stays in
+    the padding."""
+    P = np.moveaxis(np.array(P, dtype=float), axis, 0)
+    if n_px < 1:
+        return np.moveaxis(P, 0, axis)
+    seam = 0.5 * (P[0] + P[-1])
+    s = 0.5 * (1.0 - np.cos(math.pi * (1.0 - np.arange(n_px) / n_px)))  # 1 at the end, 0 inside
+    shape = (n_px,) + (1,) * (P.ndim - 1)
+    P[:n_px] += s.reshape(shape) * (seam - P[:n_px])
+    P[-n_px:] += s[::-1].reshape(shape) * (seam - P[-n_px:])
+    return np.moveaxis(P, 0, axis)
+
+
+@dataclass(frozen=True)
+class Optics:
+    """What the image depends on besides the sample (units in the names); defaults: the paper."""
+
+    E_keV: float = E_KEV
+    z_mm: float = DISTANCE_MM
+    geometry: str = "plane"
+    thickness_um: float = THICKNESS_UM
+    material: str = "C"
+    beam_fwhm_um: float = BEAM_FWHM_UM
+    detector_fwhm_um: float = DETECTOR_FWHM_UM
+    bandwidth: float = 0.0  # relative FWHM of the spectrum (SASE XFEL ~ 5e-3)
+    dy_um: float = 0.05
+    dx_um: float = 0.25
+
+
+@dataclass(frozen=True)
+class Sample:
+    """A 2D frame's particles as the projection needs them: positions (um), density (g/cm^3),
+    the lattice (D0 um, rho0 g/cm^3, h_factor) and the spot axis x (um)."""
+
+    x_um: np.ndarray
+    y_um: np.ndarray
+    rho_g_cc: np.ndarray
+    D0_um: float
+    rho0_g_cc: float
+    h_factor: float
+    axis_x_um: float
+
+    def interior_um(self) -> tuple[float, float, float, float]:
+        """(x0, x1, y0, y1): the particles' extent less one kernel support (2 h) at each side,
+        where the SPH field is not cut by a face."""
+        m = 2.0 * smoothing.SUPPORT * 0.5 * self.h_factor * self.D0_um
+        return (float(self.x_um.min()) + m, float(self.x_um.max()) - m,
+                float(self.y_um.min()) + m, float(self.y_um.max()) - m)
+
+
+def _axis_grid(lo_um: float, hi_um: float, d_um: float, pad: int) -> np.ndarray:
+    """A uniform grid from lo to hi (spacing d) with `pad` points more on each side."""
+    n = int(round((hi_um - lo_um) / d_um)) + 1
+    return lo_um + d_um * np.arange(-pad, n + pad)
+
+
+def projected_density(sample: Sample, x_um, y_um, optics: Optics) -> np.ndarray:
+    """P (g/cm^2) on the grid (y, x): the SPH field on the grid points inside the sample's interior
+    (outside it, the value at the nearest interior point: the sample goes on beyond the
+    simulated one, and its faces are not imaged), projected along the beam."""
+    x0, x1, y0, y1 = sample.interior_um()
+    if optics.geometry == "axisymmetric":  # the field over the whole radius, for the Abel sum
+        r_max = min(x1 - sample.axis_x_um, sample.axis_x_um - x0)
+        xs = sample.axis_x_um + optics.dx_um * np.arange(int(r_max / optics.dx_um) + 1)
+    else:
+        xs = x_um[(x_um >= x0) & (x_um <= x1)]
+    ys = y_um[(y_um >= y0) & (y_um <= y1)]
+    rho = grid_density(sample.x_um, sample.y_um, sample.rho_g_cc, sample.D0_um, sample.rho0_g_cc,
+                       sample.h_factor, xs, ys)
+    y_pad = (int(np.searchsorted(y_um, ys[0])), len(y_um) - int(np.searchsorted(y_um, ys[0])) - len(ys))
+    if optics.geometry == "axisymmetric":
+        P = project_axisymmetric(rho, xs - sample.axis_x_um, x_um - sample.axis_x_um, sample.rho0_g_cc,
+                                 optics.thickness_um)
+        return np.pad(P, (y_pad, (0, 0)), mode="edge")
+    x_lo = int(np.searchsorted(x_um, xs[0]))
+    return np.pad(project_plane(rho, optics.thickness_um), (y_pad, (x_lo, len(x_um) - x_lo - len(xs))), mode="edge")
+
+
+@dataclass(frozen=True)
+class Image:
+    """A synthetic detector image over the window: intensity relative to the incident beam's peak
+    (``intensity``) and to the flat field, the beam through the sample at rest (``relative``)."""
+
+    x_um: np.ndarray
+    y_um: np.ndarray
+    intensity: np.ndarray
+    relative: np.ndarray
+    transmission_at_rest: float
+
+
+def synthetic_image(sample: Sample, window_um: tuple[float, float, float, float], optics: Optics) -> Image:
+    """The detector image of the window (x0, x1, y0, y1) um: the projected density on the window
+    padded by pad_px on each side, t = transmission(P) times the beam's amplitude (centred on the
+    spot axis and the window's middle in y), propagated z, |U|^2 summed over the spectrum, the
+    detector's blur; then the window cut out."""
+    x0, x1, y0, y1 = window_um
+    px, py = pad_px(optics.E_keV, optics.z_mm, optics.dx_um), pad_px(optics.E_keV, optics.z_mm, optics.dy_um)
+    x, y = _axis_grid(x0, x1, optics.dx_um, px), _axis_grid(y0, y1, optics.dy_um, py)
+    P = periodic_join(periodic_join(projected_density(sample, x, y, optics), py // 2, 0), px // 2, 1)
+    amplitude = np.sqrt(beam_intensity(x, y, (sample.axis_x_um, 0.5 * (y0 + y1)), optics.beam_fwhm_um))
+    intensity = np.zeros_like(P)
+    for E, w in zip(*spectrum(optics.E_keV, optics.bandwidth)):
+        delta, beta = optical_constants(optics.material, E)
+        U = propagate(amplitude * transmission(P, delta, beta, E), optics.dx_um, optics.dy_um, E, optics.z_mm)
+        intensity += w * np.abs(U) ** 2
+    intensity = gaussian_blur(intensity, optics.dx_um, optics.dy_um, optics.detector_fwhm_um)
+    delta, beta = optical_constants(optics.material, optics.E_keV)
+    T0 = float(np.abs(transmission(sample.rho0_g_cc * optics.thickness_um * 1e-4, delta, beta, optics.E_keV)) ** 2)
+    cut = (slice(py, len(y) - py), slice(px, len(x) - px))
+    flat = amplitude[cut] ** 2 * T0
+    return Image(x[px:len(x) - px], y[py:len(y) - py], intensity[cut], intensity[cut] / flat, T0)
+
+
+def sample_from_frame(points, data: dict, D0_um: float, rho0_g_cc: float, h_factor: float,
+                      axis_x_um: float, mirrored: bool) -> Sample:
+    """The Sample of a frame (tishock.io.read_frame): every particle, piston rows included (they
+    are the sample's driven face); a half slab (`mirrored`) with its mirror image in the plane
+    x = axis_x_um, so the whole spot is imaged."""
+    x, y, rho = points[:, 0], points[:, 1], np.asarray(data["rho_gcc"], float)
+    if mirrored:
+        x, y, rho = np.concatenate([x, 2.0 * axis_x_um - x]), np.concatenate([y, y]), np.concatenate([rho, rho])
+    return Sample(x, y, rho, D0_um, rho0_g_cc, h_factor, axis_x_um)
+
+
+# ------------------------------------------------------------------------- lineouts and fronts
+
+def lineout(image, x_um, centre_x_um: float, band_um: float) -> np.ndarray:
+    """The mean along x of the image's columns with |x - centre| <= band/2: a lineout along y (as
+    the paper's figures take them in a rectangle)."""
+    cols = np.abs(np.asarray(x_um) - centre_x_um) <= 0.5 * band_um + 1e-9
+    if not np.any(cols):
+        raise ValueError(f"no image column within {band_um:g}/2 um of x = {centre_x_um:g} um")
+    return np.asarray(image, float)[:, cols].mean(axis=1)
+
+
+def displacement_um(y_um, I, reference_um: float) -> np.ndarray:
+    """The light's displacement along +y that a flat-field-corrected lineout shows, by the
+    conservation of the flux (geometric optics; the transport-of-intensity equation in the weak
+    limit, Paganin 2006, section 2.2):
+
+        E(Y) = int_Y^inf (I / b - 1) dY' = (lambda z / 2 pi) dphi/dy at the source y0 = Y - E(Y)
+
+    b the lineout's level at its undisturbed end (the median over its last reference_um, largest
+    y, ahead of the fronts). A front (density falling toward +y) bends the X-rays toward +y by
+    (lambda z / 2 pi) |dphi/dy|, the most where it is steepest. Exact while rays do not cross
+    (a strong gradient over a wide front makes caustics: the plane geometry of docs/pci.md); the
+    absorption of the shocked material adds a slope behind each front."""
+    y, I = np.asarray(y_um, float), np.asarray(I, float)
+    dy = y[1] - y[0]
+    b = float(np.median(I[y >= y[-1] - reference_um]))
+    return np.cumsum(((I / b - 1.0) * dy)[::-1])[::-1]
+
+
+#: a front's displacement peak must rise this much (um) above the lowest displacement between it
+#: and the next higher peak (or the lineout's undisturbed end)
+MIN_PROMINENCE_UM = 0.2
+
+
+def _peaks(E: np.ndarray, min_prominence: float) -> list[int]:
+    """Indices of the local maxima of E that stand min_prominence above the lowest E between
+    them and any higher point (or the array's ends), from the largest index down."""
+    k = np.flatnonzero((E[1:-1] > E[:-2]) & (E[1:-1] >= E[2:])) + 1
+    out = []
+    for i in k[::-1]:
+        higher_right = np.flatnonzero(E[i + 1:] > E[i])
+        higher_left = np.flatnonzero(E[:i] > E[i])
+        right = E[i:i + 1 + higher_right[0] + 1] if len(higher_right) else E[i:]
+        left = E[higher_left[-1]:i + 1] if len(higher_left) else E[:i + 1]
+        if E[i] - max(right.min(), left.min()) >= min_prominence:
+            out.append(int(i))
+    return out
+
+
+def find_fronts(y_um, I, sqrt_lambda_z_um: float, min_prominence_um: float = MIN_PROMINENCE_UM) -> list[dict]:
+    """Fronts in a lineout along y (the shock moving toward +y), from the undisturbed side back:
+    each peak of the displacement E(Y) (displacement_um, level from the last 4 sqrt(lambda z)) that
+    stands min_prominence_um above its surroundings is a front at its source y0 = Y - E(Y), the
+    steepest point of the projected density. The first is the elastic front, the next the plastic
+    one. Its offset from the particle data's front is measured (docs/pci.md).
+    Returns [{"y_um": y0, "detector_y_um": Y, "displacement_um": E}, ...], largest y first."""
+    y = np.asarray(y_um, float)
+    E = displacement_um(y, I, 4.0 * sqrt_lambda_z_um)
+    return [{"y_um": float(y[i] - E[i]), "detector_y_um": float(y[i]), "displacement_um": float(E[i])}
+            for i in _peaks(E, min_prominence_um)]
+
+
+# ------------------------------------------------------------------------------ detector files
+
+#: detector counts of intensity 1 (the flat field) in the 16-bit images written here
+COUNTS_PER_UNIT = 16384
+
+
+def write_detector_png(path, relative, pixel_um: float) -> None:
+    """A 16-bit greyscale PNG of a flat-field-relative image (y, x), as a detector shows it: rows
+    from the largest y (top) down, COUNTS_PER_UNIT counts per unit of the flat field (clipped at
+    65535), its pixel size in the PNG's pHYs chunk (pixels per metre). Written atomically."""
+    from PIL import Image as PILImage
+
+    from tishock import io
+
+    counts = np.clip(np.rint(np.asarray(relative)[::-1] * COUNTS_PER_UNIT), 0, 65535).astype(np.uint16)
+    dpi = 25400.0 / pixel_um
+    with io.atomic_path(path) as tmp:
+        PILImage.fromarray(counts).save(tmp, format="PNG", dpi=(dpi, dpi))
+
+
+def read_detector_image(path, pixel_um: float | None = None) -> tuple[np.ndarray, float]:
+    """(image (y, x) as floats with row 0 the smallest y, pixel size um) of a detector image: a
+    16-bit (or 8-bit, or float) greyscale PNG or TIFF, turned so that the shock runs up the picture.
+    The pixel size (at the sample) is `pixel_um`, or else the file's resolution (PNG pHYs, TIFF
+    X/YResolution). Flat-field correct it (divide by an image without the sample) before taking
+    fronts, as find_fronts expects."""
+    from PIL import Image as PILImage
+
+    with PILImage.open(path) as im:
+        if im.mode not in ("I;16", "I;16B", "I", "F", "L"):
+            raise ValueError(f"{path}: image mode {im.mode!r} is not allowed; give a greyscale image "
+                             "(8- or 16-bit integer, or float)")
+        dpi = im.info.get("dpi")
+        image = np.asarray(im, dtype=np.float64)[::-1]
+    if pixel_um is None:
+        if not dpi or not dpi[0] > 1.0:
+            raise ValueError(f"{path}: the file gives no pixel size; pass pixel_um")
+        pixel_um = 25400.0 / float(dpi[0])
+    return image, float(pixel_um)
+
+
+def square_pixels(image, dx_um: float, dy_um: float) -> np.ndarray:
+    """The image (y, x) on square pixels of side dx: rows averaged in blocks of dx/dy (an
+    integer), as a detector pixel integrates the intensity."""
+    m = int(round(dx_um / dy_um))
+    n = (np.shape(image)[0] // m) * m
+    return np.asarray(image)[:n].reshape(n // m, m, -1).mean(axis=1)
