@@ -47,9 +47,15 @@ left e = -15 MJ/kg at the laser-driven face and -11 MJ/kg in a jittered 2D pisto
 loop guard). The ablator scene (polystyrene, pressure drive) runs "contact". Both are a
 compile-time switch.
 
-Integration: the two-stage SSP Runge-Kutta scheme (Heun), y1 = y0 + dt f(y0),
-y = (y0 + y1 + dt f(y1))/2, with ln(rho) integrated (so rho stays positive) and the von Mises
-radial return applied after each stage. dt = CFL min_i h_i / c_i.
+Integration (``advance``: y = a y_n + (1 - a) y + c dt f, f the last rates), with ln(rho)
+integrated (so rho stays positive) and the von Mises radial return applied after each stage;
+dt = CFL min_i h_i / c_i at the start of the step. "heun": the two-stage SSP Runge-Kutta scheme,
+y1 = y0 + dt f(y0), y = (y0 + y1 + dt f(y1))/2, two rates evaluations per step. "midpoint": the
+explicit midpoint rule with the half step predicted from the previous step's (midpoint) rates,
+y_1/2 = y0 + dt/2 f_(-1/2), y = y0 + dt f(y_1/2) (positions: x_1/2 = x0 + dt/2 U0), one rates
+evaluation per step, second order (the predictor's error is O(dt^2), as Spheral's
+CheapSynchronousRK2); its linear stability on the upwind advection operator ends at half of
+Heun's Courant number, so it costs half as much at the same dt, not at the stability limit.
 
 Tension (``tension``): with ``artificial_stress`` = eps > 0, a pair where either side has a
 positive principal stress adds the traction (f^4 - kf_ij) (R_i + R_j)/2 . e against the SPH
@@ -604,13 +610,16 @@ class ContactSPH:
                 self.s.S_n[i] = self.s.S[i]
 
     @ti.kernel
-    def advance(self, dt_: ti.f64, final: ti.i32):
-        """Heun stage: y += dt f(y) (final = 0), or y = (y_n + y + dt f(y))/2 (final = 1)."""
+    def advance(self, dt_: ti.f64, w_start: ti.f64, w_rate: ti.f64, kinetic: ti.i32):
+        """One stage y = w_start y_n + (1 - w_start) y + w_rate dt f, with f the last rates
+        (positions: f = U, the velocity now), ln(rho) so integrated (rho stays positive),
+        w_start 0, 1/2 or 1, and the von Mises radial return after it (module docstring)."""
         dt = ti.cast(dt_, self.real)
+        a = ti.cast(w_start, self.real)  # weight of the start-of-step state
+        b = 1.0 - a
+        c = ti.cast(w_rate, self.real) * dt
         for i in range(self.n):
-            a = ti.cast(0.5 * final, self.real)  # weight of the start-of-step state
-            b = 1.0 - a
-            x = a * self.s.x_n[i] + b * (self.s.x[i] + dt * self.s.U[i])
+            x = a * self.s.x_n[i] + b * self.s.x[i] + c * self.s.U[i]
             if ti.static(self.periodic):
                 L = ti.static(self.cfg.periodic_x)
                 x[0] -= L * ti.floor(x[0] / L)
@@ -619,16 +628,24 @@ class ContactSPH:
             if ti.static(self.cfg.artificial_stress > 0.0):
                 self.s.kf[i] = self.s.kf_next[i]
             if self.s.drive[i] < 0:  # piston particles: prescribed velocity, state frozen
-                self.s.U[i] = a * self.s.U_n[i] + b * (self.s.U[i] + dt * self.s.dU[i])
-                # ln(rho) integrated (rho stays positive), written so that theta_dot = 0 leaves rho
-                # bit for bit unchanged: y1 = rho e^(-dt theta_dot); final: sqrt(rho_n y1)
-                r = self.s.rho[i] * ti.exp(-dt * self.s.theta_dot[i])
-                if final:
+                U_rates = self.s.U[i]  # the velocity the rates were evaluated at
+                self.s.U[i] = a * self.s.U_n[i] + b * U_rates + c * self.s.dU[i]
+                # rho_n^a rho^b e^(-c theta_dot), written so that theta_dot = 0 leaves rho bit for
+                # bit unchanged
+                r = self.s.rho[i]
+                if a == 1.0:
+                    r = self.s.rho_n[i]
+                elif a > 0.0:
                     r = ti.sqrt(self.s.rho_n[i] * r)
-                self.s.rho[i] = r
-                self.s.e[i] = a * self.s.e_n[i] + b * (self.s.e[i] + dt * self.s.de[i])
+                self.s.rho[i] = r * ti.exp(-c * self.s.theta_dot[i])
+                e = a * self.s.e_n[i] + b * self.s.e[i] + c * self.s.de[i]
+                if kinetic:
+                    # the work was booked at U_rates, the kinetic energy changes by m dU.(U_n + U)/2
+                    # over the stage: their difference goes into e, so total energy is conserved
+                    e += c * self.s.dU[i].dot(U_rates - self.s.U_n[i] - 0.5 * c * self.s.dU[i])
+                self.s.e[i] = e
                 if ti.static(self.cfg.strength):
-                    S = a * self.s.S_n[i] + b * (self.s.S[i] + dt * self.s.dS[i])
+                    S = a * self.s.S_n[i] + b * self.s.S[i] + c * self.s.dS[i]
                     if ti.static(self.cfg.spall):
                         S *= ti.cast(self.s.failed[i] == 0, self.real)  # a failed particle has no deviator
                     self.s.S[i] = self.radial_return(i, S)

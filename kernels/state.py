@@ -57,6 +57,11 @@ class ParticleState:
         return (["x", "U", "rho", "e", "kn"] + (["S"] if self.strength else [])
                 + (["kf"] if self.artificial_stress else []) + (["failed"] if self.spall else []))
 
+    def rate_names(self) -> list[str]:
+        """The fields of the last rates evaluation (which a one-evaluation integrator carries into
+        the next step)."""
+        return ["dU", "de", "theta_dot"] + (["dS"] if self.strength else [])
+
     def bytes_per_particle(self) -> int:
         """Device bytes of the particle fields per particle (the grid is counted by its owner)."""
         size = {ti.f64: 8, ti.f32: 4}[self.real]

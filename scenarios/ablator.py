@@ -66,9 +66,10 @@ class AblationPressure:
 
 def setup(I_W_cm2: float, pressure: AblationPressure = AblationPressure(), ablator_um: float = 25.0,
           diamond_um: float = 150.0, D_ablator_um: float = 0.1, D_diamond_um: float = 0.2,
-          t_end_ns: float = 12.0, options: SolverOptions = SolverOptions(continuity="contact"),
+          t_end_ns: float = 12.0, options: SolverOptions = SolverOptions(continuity="contact", integrator="heun"),
           n_piston_rows: int = 10) -> Simulation:
-    """The ablator on diamond at peak intensity I_W_cm2, ready to run to t_end_ns."""
+    """The ablator on diamond at peak intensity I_W_cm2, ready to run to t_end_ns (with the
+    integrator the shipped profile table was generated with, Heun, so that it reproduces)."""
     if not I_W_cm2 > 0:
         raise ValueError(f"I_W_cm2={I_W_cm2!r} is not allowed; it must be > 0")
     for name, v in (("ablator_um", ablator_um), ("diamond_um", diamond_um), ("D_ablator_um", D_ablator_um),

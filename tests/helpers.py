@@ -17,6 +17,14 @@ TABLE1_COLUMNS = {"elastic": ("u1_kms", "V1_kms", "rho1_gcc", "P1_GPa"),
 TABLE1_QUANTITIES = ("u_kms", "V_kms", "rho_gcc", "P_GPa")
 
 
+def lowest_released_e_MJkg(u_max_kms: float) -> float:
+    """The lowest internal energy a particle released to P = 0 may show: -1e-4 u_max^2/2. The
+    midpoint integrator books the kinetic energy's time-discretization error into e, so that
+    total energy is exact; at a free surface that leaves e a little below 0 (measured on the 1e11
+    column's free surface: -1.3e-5 u_max^2/2 at cfl 0.3, -1.4e-7 at 0.15, 0 at 0.075)."""
+    return -1e-4 * 0.5 * u_max_kms ** 2
+
+
 def paper_table1() -> dict:
     """The paper's Table 1 (tishock/data/table1_sph.csv), read here without tishock.report:
     t_ns -> {"elastic": {u_kms, V_kms, rho_gcc, P_GPa} or None (no such wave), "plastic": ...}."""

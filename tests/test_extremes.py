@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 from conftest import use_runtime
+from helpers import lowest_released_e_MJkg
 from tishock import ablator
 from tishock import diagnostics as dg
 from tishock import exact, io
@@ -428,8 +429,9 @@ def test_free_surface_doubles_the_elastic_wave_and_holds_the_tension():
     Behind it the reflected release meets the decaying tail of the pulse and puts the column in
     tension, which stays below the incoming compression (elastic superposition; measured 7.6 of
     23.5 GPa) and never yields (sigma_e / Y 0.30); density above 0.98 rho0; neighbour spacing
-    within 5 % of the particles' own (no pairing; measured 0.999 .. 1.023); e >= 0; energy books
-    under 5e-5 (measured 1.7e-5)."""
+    within 5 % of the particles' own (no pairing; measured 0.999 .. 1.023); e >= 0 to the
+    integrator's slack (measured -3.3e-6 MJ/kg, helpers.lowest_released_e_MJkg); energy books under
+    5e-5 (Heun measured 1.7e-5; midpoint 1e-15)."""
     run = run_free_surface(intensity_W_cm2=1e11, length_um=40.0, t_end_ns=9.5)
     arrived = np.flatnonzero(run.u_rear_kms > 0.01)[0]
     # the incoming amplitude: the largest u in the column at the last sample before the rear moves
@@ -448,7 +450,7 @@ def test_free_surface_doubles_the_elastic_wave_and_holds_the_tension():
     assert max(s["yield_ratio"] for s in run.samples) < 1.0
     assert rho_min > 0.98 * RHO0
     assert 0.95 < spacing[0] and spacing[1] < 1.05
-    assert min(s["e_min"] for s in run.samples) >= 0.0
+    assert min(s["e_min"] for s in run.samples) >= lowest_released_e_MJkg(u_fs)
     assert run.energy_error < 5e-5
 
 
@@ -544,13 +546,15 @@ def test_coarsest_spacing_that_resolves_the_column(columns):
 
 
 def test_cfl_at_its_accepted_maximum(columns):
-    """cfl = SolverOptions.CFL_MAX (0.6) against 0.3 on the resolved column (6e12, D = 0.5 um,
-    8 ns): bounded, the same waves (states within 0.5 %, fronts within 0.2 um) in half the steps;
-    energy books under 3e-3 (measured 8e-4 against 9e-5 at 0.3: the time-integration error)."""
-    base = columns(**COLUMN_6E12)
-    fast = columns(**COLUMN_6E12, cfl=SolverOptions.CFL_MAX)
+    """Heun at its cfl = SolverOptions.CFL_MAX["heun"] (0.6) against 0.3 on the resolved column
+    (6e12, D = 0.5 um, 8 ns): bounded, the same waves (states within 0.5 %, fronts within 0.2 um)
+    in half the steps; energy books under 3e-3 (measured 8e-4 against 9e-5 at 0.3: the
+    time-integration error)."""
+    base = columns(**COLUMN_6E12, integrator="heun")
+    cfl_max = SolverOptions.CFL_MAX["heun"]
+    fast = columns(**COLUMN_6E12, integrator="heun", cfl=cfl_max)
     assert_all_finite(fast.fields)
-    print(f"cfl {SolverOptions.CFL_MAX}: {fast.n_steps} steps (0.3: {base.n_steps}); energy {fast.energy_error:.2e} "
+    print(f"cfl {cfl_max}: {fast.n_steps} steps (0.3: {base.n_steps}); energy {fast.energy_error:.2e} "
           f"(0.3: {base.energy_error:.2e})")
     for wb, wf in zip(base.summary["waves"], fast.summary["waves"]):
         for kind in ("elastic", "plastic"):

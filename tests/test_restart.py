@@ -11,25 +11,29 @@ import pytest
 
 from tishock import io
 from tishock.scenarios import piston
+from tishock.simulation import SolverOptions
 
 from conftest import use_runtime
 
 
-def scene():
-    return piston.setup("diamond", u_p_kms=3.0, length_um=10.0, D_um=0.1, dim=2, width_um=1.6)
+def scene(integrator: str = "midpoint"):
+    return piston.setup("diamond", u_p_kms=3.0, length_um=10.0, D_um=0.1, dim=2, width_um=1.6,
+                        options=SolverOptions(integrator=integrator))
 
 
+@pytest.mark.parametrize("integrator", ["midpoint", "heun"])
 @pytest.mark.parametrize("precision", ["f64", "f32"])
-def test_restart_is_bit_for_bit(precision):
-    """N steps equal N/2 steps, checkpoint, a fresh simulation restored from it, N/2 more."""
+def test_restart_is_bit_for_bit(precision, integrator):
+    """N steps equal N/2 steps, checkpoint, a fresh simulation restored from it, N/2 more (the
+    midpoint integrator's checkpoint carries the last rates, its next predictor's)."""
     use_runtime(precision)
-    a = scene()
+    a = scene(integrator)
     for _ in range(40):
         a.step()
-    b = scene()
+    b = scene(integrator)
     for _ in range(20):
         b.step()
-    c = scene()
+    c = scene(integrator)
     c.restore(b.checkpoint())
     for _ in range(20):
         c.step()
@@ -50,8 +54,9 @@ def test_a_restored_run_keeps_its_energy_floor():
         b.step()
     c = scene()
     c.restore(b.checkpoint())
-    # b measured it at its last rates evaluation (the step's second stage), c at the step's end
-    assert c.solver.energy_floor_MJkg() == pytest.approx(b.solver.energy_floor_MJkg(), rel=1e-3)
+    # b measured it at its last rates evaluation (the half step), c at the step's end: the fastest
+    # motion of the two states differs by 0.4 % here
+    assert c.solver.energy_floor_MJkg() == pytest.approx(b.solver.energy_floor_MJkg(), rel=0.02)
     assert c.solver.energy_floor_MJkg() < -1e-4
 
 

@@ -20,6 +20,7 @@ import numpy as np
 import pytest
 
 from conftest import use_runtime
+from helpers import lowest_released_e_MJkg
 from tishock import diagnostics as dg
 from tishock import exact
 from tishock import materials as M
@@ -280,7 +281,9 @@ def test_a_spalled_plate_has_a_free_scab():
     print(f"scab: {np.count_nonzero(scab)} particles, u {f['U'][scab, 0].mean():.3f} +- {f['U'][scab, 0].std():.3f}")
     assert np.all(-f["P"][f["drive"] < 0] < spall.LINEAR_DIAMOND.spall_GPa)
     assert f["U"][scab, 0].std() < 0.5 * run.pullback["delta_u_fs_kms"]
-    assert np.all(f["e"] >= 0.0)  # an open crack does no work and takes no volume
+    # an open crack does no work and takes no volume: e >= 0 to the integrator's slack (measured
+    # -1.0e-6 MJ/kg at the scab's free face)
+    assert np.all(f["e"] >= lowest_released_e_MJkg(np.abs(f["U"]).max()))
 
 
 def test_the_tension_options_reach_the_scene_and_its_material():

@@ -18,7 +18,7 @@ from tishock.scenarios import diamond
 from tishock.scenarios.diamond import DiamondScene
 from tishock.simulation import SolverOptions
 
-CFL_MAX = SolverOptions.CFL_MAX
+CFL_MAX = SolverOptions.CFL_MAX[DiamondScene.integrator]  # the default integrator's
 
 
 def refused(call, *args, **kwargs) -> str:
@@ -58,6 +58,8 @@ SCENE_CASES = [
     pytest.param(dict(cfl=0.0), ["cfl=0.0", f"(0, {CFL_MAX}]"], id="cfl=0"),
     pytest.param(dict(cfl=-0.1), ["cfl=-0.1", f"(0, {CFL_MAX}]"], id="cfl=-0.1"),
     pytest.param(dict(cfl=1.01 * CFL_MAX), [f"cfl={1.01 * CFL_MAX!r}", f"(0, {CFL_MAX}]"], id="cfl=1.01 CFL_MAX"),
+    pytest.param(dict(cfl=0.5), ["cfl=0.5", "integrator='midpoint'", f"(0, {CFL_MAX}]"], id="cfl=0.5 (midpoint)"),
+    pytest.param(dict(integrator="euler"), ["integrator='euler'", "'heun' or 'midpoint'"], id="integrator=euler"),
     pytest.param(dict(h_factor=3.0), ["h_factor=3.0", "[0.8, 2.5]"], id="h_factor=3"),
     pytest.param(dict(continuity="upwind"), ["continuity='upwind'", "'average' or 'contact'"], id="continuity=upwind"),
     pytest.param(dict(t_end_ns=4.0, output_times_ns=(3.0, 5.0)),
@@ -86,6 +88,7 @@ def test_scene_refuses(options, parts):
     pytest.param(dict(Y_GPa=0.0, poisson=0.499), id="Y_GPa=0, poisson=0.499"),
     pytest.param(dict(poisson=-0.999), id="poisson=-0.999"),
     pytest.param(dict(cfl=CFL_MAX), id="cfl=CFL_MAX"),
+    pytest.param(dict(cfl=SolverOptions.CFL_MAX["heun"], integrator="heun"), id="cfl=CFL_MAX of heun"),
 ])
 def test_scene_limits_are_accepted(options):
     """The edges of every allowed range are allowed, and the scene holds them as given."""

@@ -36,13 +36,18 @@ class SolverOptions:
     continuity: str = "average"  # "average" or "contact": the velocity in theta_dot and L
     skip_at_rest: bool = True  # no rates for particles the first wave has not reached (to 1e-12)
     artificial_stress: float = 0.0  # eps of the artificial stress against the tensile instability (0: none)
+    integrator: str = "midpoint"  # "midpoint" (one rates evaluation per step) or "heun" (two)
 
-    #: the largest CFL number accepted (the stability limit is to be measured: issue 9)
-    CFL_MAX = 0.6
+    #: the largest CFL number accepted by each integrator: the measured stability limits (docs/
+    #: extremes.md: Heun ~0.9 in 2D, ~1.0 in 1D; midpoint ~0.42 in 2D, ~0.52 in 1D) over 1.4-1.5
+    CFL_MAX = {"heun": 0.6, "midpoint": 0.3}
 
     def __post_init__(self):
-        if not (0.0 < self.cfl <= self.CFL_MAX):
-            raise ValueError(f"cfl={self.cfl!r} is not allowed; it must lie in (0, {self.CFL_MAX}]")
+        if self.integrator not in self.CFL_MAX:
+            raise ValueError(f"integrator={self.integrator!r} is not allowed; choose {' or '.join(map(repr, self.CFL_MAX))}")
+        if not (0.0 < self.cfl <= self.CFL_MAX[self.integrator]):
+            raise ValueError(f"cfl={self.cfl!r} is not allowed with integrator={self.integrator!r}; it must lie in "
+                             f"(0, {self.CFL_MAX[self.integrator]}]")
         if self.continuity not in ("average", "contact"):
             raise ValueError(f"continuity={self.continuity!r} is not allowed; choose 'average' or 'contact'")
         if not (0.8 <= self.h_factor <= 2.5):
@@ -279,25 +284,45 @@ class Simulation:
         # the sample pulls the piston with F_i = m_i a_i; the piston pushes back with -F_i
         return -power, -force
 
-    def step(self, dt_max_ns: float | None = None) -> float:
-        """One two-stage step of the CFL time step (at most dt_max_ns); returns dt (ns)."""
-        t0 = time.perf_counter()
-        self.solver.save_state()
-        self._evaluate(self.t_ns)
+    def _time_step(self, dt_max_ns: float | None) -> float:
+        """The CFL step of the last state check (at most dt_max_ns), refused when it collapsed."""
         dt_cfl = self.solver.dt_cfl_ns()
         if not (dt_cfl > DT_FLOOR_FRACTION * self.dt_first_ns and math.isfinite(dt_cfl)):
             raise SimulationError(f"step {self.steps}, t = {self.t_ns:.6g} ns: the time step collapsed to "
                                   f"{dt_cfl:.3g} ns, below {DT_FLOOR_FRACTION:g} of the first step's "
                                   f"{self.dt_first_ns:.3g} ns (particle {self._fastest_particle()} has the "
                                   "shortest D/c_b)")
-        dt = dt_cfl if dt_max_ns is None else min(dt_cfl, dt_max_ns)  # the last step lands on the end time
-        p1, f1 = self._piston_power()
-        self.solver.advance(dt, 0)
-        self._evaluate(self.t_ns + dt)
-        p2, f2 = self._piston_power()
-        self.solver.advance(dt, 1)
-        self.piston_work += 0.5 * dt * (p1 + p2)
-        self.piston_impulse += 0.5 * dt * (f1 + f2)
+        return dt_cfl if dt_max_ns is None else min(dt_cfl, dt_max_ns)  # the last step lands on the end time
+
+    def step(self, dt_max_ns: float | None = None) -> float:
+        """One step of the CFL time step (at most dt_max_ns) by the options' integrator (see
+        tishock.kernels.sph): "heun" evaluates the rates at the start and at the end of its first
+        stage, "midpoint" once, at the half step it predicts with the previous step's rates (the
+        state at the start of the step is checked all the same); returns dt (ns)."""
+        from tishock.kernels import sph
+
+        t0 = time.perf_counter()
+        self.solver.save_state()
+        if self.options.integrator == "heun":
+            self._evaluate(self.t_ns)
+            dt = self._time_step(dt_max_ns)
+            p1, f1 = self._piston_power()
+            self.solver.advance(dt, 0.0, 1.0, 0)
+            self._evaluate(self.t_ns + dt)
+            p2, f2 = self._piston_power()
+            self.solver.advance(dt, 0.5, 0.5, 0)
+            power, force = 0.5 * (p1 + p2), 0.5 * (f1 + f2)
+        else:
+            status, bad = self.solver.check_state()
+            if status & sph.BAD_STATE:
+                raise SimulationError(self._bad_state_message(bad))
+            dt = self._time_step(dt_max_ns)
+            self.solver.advance(dt, 0.0, 0.5, 0)
+            self._evaluate(self.t_ns + 0.5 * dt)
+            power, force = self._piston_power()
+            self.solver.advance(dt, 1.0, 1.0, 1)
+        self.piston_work += dt * power
+        self.piston_impulse += dt * force
         self.t_ns += dt
         self.steps += 1
         self.dt_ns = dt
@@ -338,24 +363,33 @@ class Simulation:
         """Everything the step loop evolves, as host arrays: the particle state (in the stored
         precision), time, step count, books and the grid geometry (which fixes the summation
         order), so that :meth:`restore` continues bit for bit on the same arch."""
-        out = self.state.download(self.state.evolved_names())
+        out = self.state.download(self._checkpoint_fields())
         out.update(t_ns=np.float64(self.t_ns), steps=np.int64(self.steps), wall_s=np.float64(self.wall_s),
                    piston_work=np.float64(self.piston_work), piston_impulse=self.piston_impulse.copy(),
                    dt_ns=np.float64(self.dt_ns), n=np.int64(self.n), precision=np.array(self.rt.precision),
                    **{f"grid_{k}": v for k, v in self.grid.geometry().items()})
         return out
 
+    def _checkpoint_fields(self) -> list[str]:
+        """The particle fields a checkpoint holds: the evolved state, and the last rates where the
+        integrator takes its predictor from them ("midpoint")."""
+        rates = self.state.rate_names() if self.options.integrator == "midpoint" else []
+        return self.state.evolved_names() + rates
+
     def restore(self, ck: dict) -> None:
         """Load a :meth:`checkpoint` of a simulation built from the same scene."""
         if int(ck["n"]) != self.n or str(ck["precision"]) != self.rt.precision:
             raise ValueError(f"checkpoint of {int(ck['n'])} particles at {ck['precision']} does not fit this "
                              f"simulation ({self.n} particles at {self.rt.precision})")
-        missing = [name for name in self.state.evolved_names() if name not in ck]
+        missing = [name for name in self._checkpoint_fields() if name not in ck]
         if missing:
             raise ValueError(f"the checkpoint has no {', '.join(missing)}: it was written by another solver "
                              "configuration (or an older tishock)")
-        for name in self.state.evolved_names():
+        for name in self._checkpoint_fields():
             getattr(self.state, name).from_numpy(np.asarray(ck[name]))
+        self.state.kn_next.copy_from(self.state.kn)  # each stage takes the normalisation from *_next
+        if self.state.artificial_stress:
+            self.state.kf_next.copy_from(self.state.kf)
         self.t_ns, self.steps, self.wall_s = float(ck["t_ns"]), int(ck["steps"]), float(ck["wall_s"])
         self.piston_work, self.piston_impulse = float(ck["piston_work"]), np.array(ck["piston_impulse"])
         self.dt_ns = float(ck["dt_ns"])

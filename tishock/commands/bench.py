@@ -7,8 +7,11 @@ Reports particle-steps per second, device bytes per particle, and the exponent o
 against N (a least-squares slope of log time per step against log N; 1 is linear).
 
 ``--tension on`` (the default) steps with the tension treatment (the artificial stress of the
-diamond scenes and the spall check, tishock.kernels.tension); ``--tension off`` without them,
-so that both in one run give the treatment's cost per step.
+diamond scenes and the spall check, tishock.kernels.tension); ``--tension off`` without them.
+``--integrator`` picks the time integrator (default the scenes'; both: ``--integrator midpoint
+--integrator heun``). A step advances the whole state by one time step (Heun evaluates the rates
+twice in it, midpoint once). The variants of one particle count are measured one after the
+other, so that a comparison between them sees the same machine load.
 """
 
 from __future__ import annotations
@@ -26,11 +29,15 @@ WIDTH_CELLS = 200  # slab width in particles (periodic along x)
 
 
 TENSION = ("on", "off")
+INTEGRATORS = ("midpoint", "heun")
 
 
 def bench_case(n: int, precision: str, threads: int | None, arch: str = "cpu", steps: int = 8,
-               tension: str = "on") -> dict:
-    """One measurement: returns a row with n, precision, threads, arch, tension, particle_steps_per_s, ..."""
+               tension: str = "on", integrator: str | None = None) -> dict:
+    """One measurement: returns a row with n, precision, threads, arch, tension, integrator,
+    particle_steps_per_s, ..."""
+    import dataclasses
+
     from tishock import runtime
     from tishock.scenarios import diamond, piston
 
@@ -40,6 +47,8 @@ def bench_case(n: int, precision: str, threads: int | None, arch: str = "cpu", s
     t0 = time.perf_counter()
     on = tension == "on"
     scene = diamond.DiamondScene(spall=on, artificial_stress=diamond.DiamondScene().artificial_stress if on else 0.0)
+    if integrator is not None:
+        scene = dataclasses.replace(scene, integrator=integrator)
     sim = piston.setup(scene.build_material(), u_p_kms=3.0, length_um=rows * D, D_um=D, dim=2, width_um=WIDTH_CELLS * D,
                        options=scene.solver_options())
     sim.skip_at_rest = False  # every particle does the whole step (the wave has just entered the slab)
@@ -54,7 +63,7 @@ def bench_case(n: int, precision: str, threads: int | None, arch: str = "cpu", s
     per_step = statistics.median(times)
     grid_bytes = 4 * (2 * sim.n + 3 * sim.grid.capacity)
     row = {"n": sim.n, "precision": precision, "threads": rt.threads, "arch": rt.arch, "tension": tension,
-           "particle_steps_per_s": sim.n / per_step, "step_s_median": per_step,
+           "integrator": scene.integrator, "particle_steps_per_s": sim.n / per_step, "step_s_median": per_step,
            "step_s_min": min(times), "compile_s": compile_s,
            "bytes_per_particle": sim.state.bytes_per_particle() + grid_bytes / sim.n}
     sim.close()
@@ -70,28 +79,27 @@ def cost_exponent(rows: list[dict]) -> float | None:
     return float(np.polyfit(n, t, 1)[0])
 
 
-def run(sizes, precisions, threads_list, arch: str, tensions=("on",)) -> list[dict]:
-    rows = []
-    for tension in tensions:
-        rows += _run_one(sizes, precisions, threads_list, arch, tension)
-    return rows
-
-
-def _run_one(sizes, precisions, threads_list, arch: str, tension: str) -> list[dict]:
+def run(sizes, precisions, threads_list, arch: str, tensions=("on",), integrators=(None,)) -> list[dict]:
+    """Every variant (tension x integrator) at every size, precision and thread count; the cost
+    exponent of each variant over the sizes."""
     rows = []
     for precision in precisions:
         for threads in threads_list:
-            group = []
+            groups: dict = {}
             for n in sizes:
-                row = bench_case(n, precision, threads, arch, tension=tension)
-                group.append(row)
-                print(f"  n={row['n']:>9,d} {precision} threads={row['threads']} {row['arch']} tension {tension}: "
-                      f"{row['particle_steps_per_s']:.3g} particle-steps/s, {row['step_s_median'] * 1e3:.1f} ms/step, "
-                      f"compile {row['compile_s']:.1f} s, {row['bytes_per_particle']:.0f} B/particle", flush=True)
-            k = cost_exponent(group)
-            for row in group:
-                row["cost_exponent"] = k
-            rows += group
+                for tension in tensions:
+                    for integrator in integrators:
+                        row = bench_case(n, precision, threads, arch, tension=tension, integrator=integrator)
+                        groups.setdefault((tension, row["integrator"]), []).append(row)
+                        print(f"  n={row['n']:>9,d} {precision} threads={row['threads']} {row['arch']} tension "
+                              f"{tension} {row['integrator']}: {row['particle_steps_per_s']:.3g} particle-steps/s, "
+                              f"{row['step_s_median'] * 1e3:.1f} ms/step, compile {row['compile_s']:.1f} s, "
+                              f"{row['bytes_per_particle']:.0f} B/particle", flush=True)
+            for group in groups.values():
+                k = cost_exponent(group)
+                for row in group:
+                    row["cost_exponent"] = k
+                rows += group
     return rows
 
 
@@ -103,16 +111,19 @@ def main(argv=None) -> int:
     p.add_argument("--arch", choices=["cpu", "gpu", "auto"], default="cpu")
     p.add_argument("--tension", action="append", choices=list(TENSION),
                    help="the scenes' artificial stress and the spall check, or neither (repeatable; default on)")
+    p.add_argument("--integrator", action="append", choices=list(INTEGRATORS),
+                   help="time integrator (repeatable; default the scenes')")
     p.add_argument("--json", metavar="FILE", help="write the rows as a JSON list")
     args = p.parse_args(argv)
     sizes = args.n or list(DEFAULT_N)
     threads = args.threads or ([1, 2] if args.arch == "cpu" else [None])
-    rows = run(sizes, args.precision or ["f64", "f32"], threads, args.arch, args.tension or ["on"])
-    print(f"{'n':>9} {'prec':>4} {'thr':>3} {'arch':>6} {'tension':>7} {'Mpart-steps/s':>13} {'ms/step':>8} "
+    rows = run(sizes, args.precision or ["f64", "f32"], threads, args.arch, args.tension or ["on"],
+               args.integrator or [None])
+    print(f"{'n':>9} {'prec':>4} {'thr':>3} {'arch':>6} {'tension':>7} {'integ':>8} {'Mpart-steps/s':>13} {'ms/step':>8} "
           f"{'compile s':>9} {'B/part':>6} {'exponent':>8}")
     for r in rows:
         k = "-" if r["cost_exponent"] is None else f"{r['cost_exponent']:.2f}"
-        print(f"{r['n']:>9} {r['precision']:>4} {r['threads']:>3} {r['arch']:>6} {r['tension']:>7} "
+        print(f"{r['n']:>9} {r['precision']:>4} {r['threads']:>3} {r['arch']:>6} {r['tension']:>7} {r['integrator']:>8} "
               f"{r['particle_steps_per_s'] / 1e6:>13.3f} "
               f"{r['step_s_median'] * 1e3:>8.1f} {r['compile_s']:>9.1f} {r['bytes_per_particle']:>6.0f} {k:>8}")
     if args.json:

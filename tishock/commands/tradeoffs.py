@@ -3,7 +3,7 @@
     tishock tradeoffs [--out runs/tradeoffs] [--doc docs/tradeoffs.md] [--workers 2] [--quick]
 
 Runs the 1D column and the 2D slab (6e12 W/cm^2, the paper's strength) over particle size D,
-precision (f64/f32), CFL number, kernel support (h_factor) and the continuity form, through
+precision (f64/f32), CFL number, time integrator, kernel support (h_factor) and the continuity form, through
 ``tishock sweep`` (each axis one sweep, each run its own process, one CPU thread per run), and
 measures every run against the finest run of its dimension:
 
@@ -59,17 +59,20 @@ def study(quick: bool) -> list[Axis]:
     if quick:
         t = dict(t_end_ns=6.0, length_um=120.0)
         return [Axis("D", 1, t, {"D_um": [0.5, 1.0, 2.0]}), Axis("f32", 1, dict(t, D_um=1.0), {"cfl": [0.3]}, "f32"),
-                Axis("CFL", 1, dict(t, D_um=1.0), {"cfl": [0.6]})]
+                Axis("CFL", 1, dict(t, D_um=1.0, integrator="heun"), {"cfl": [0.6]})]
     d1, d2 = dict(D_um=0.1), dict(D_um=1.5)
     return [
         Axis("D", 1, {}, {"D_um": [0.05, 0.1, 0.25, 0.5, 1.0]}),
         Axis("precision f32", 1, {}, {"D_um": [0.1, 0.5]}, "f32"),
-        Axis("CFL", 1, d1, {"cfl": [0.15, 0.45, 0.6]}),
+        Axis("CFL", 1, d1, {"cfl": [0.15]}),
+        Axis("integrator", 1, d1, {"integrator": ["heun"]}),
+        Axis("CFL", 1, dict(d1, integrator="heun"), {"cfl": [0.15, 0.6]}),
         Axis("kernel support", 1, d1, {"h_factor": [1.0, 1.5]}),
         Axis("continuity", 1, d1, {"continuity": ["contact"]}),
         Axis("D", 2, {}, {"D_um": [1.0, 1.5, 2.0, 3.0]}),
         Axis("precision f32", 2, {}, {"D_um": [1.5, 2.0]}, "f32"),
-        Axis("CFL", 2, d2, {"cfl": [0.6]}),
+        Axis("integrator", 2, d2, {"integrator": ["heun"]}),
+        Axis("CFL", 2, dict(d2, integrator="heun"), {"cfl": [0.6]}),
     ]
 
 
@@ -124,7 +127,8 @@ def run_study(axes: list[Axis], out: Path, workers: int | None, resume: bool, lo
             run_dir = folder / row["run_dir"]
             scene = DiamondScene.from_toml(run_dir / "scene.toml")
             records.append({"axis": axis.label, "dim": axis.dim, "precision": axis.precision,
-                            "D_um": scene.D_um, "cfl": scene.cfl, "h_factor": scene.h_factor,
+                            "D_um": scene.D_um, "cfl": scene.cfl, "integrator": scene.integrator,
+                            "h_factor": scene.h_factor,
                             "continuity": scene.continuity, "particles": row["particles"], "steps": row["steps"],
                             "wall_s": row["wall_s"], "summary": json.loads((run_dir / "summary.json").read_text())})
     for dim in sorted({r["dim"] for r in records}):
@@ -140,13 +144,14 @@ def _fmt(v, spec: str) -> str:
 
 
 def markdown_table(records: list[dict]) -> str:
-    head = ("| dim | axis | D um | prec | CFL | h/D | continuity | particles | steps | wall s | fronts um "
+    head = ("| dim | axis | D um | prec | CFL | integrator | h/D | continuity | particles | steps | wall s | fronts um "
             "| speeds % | states % | vanish ns | vs Table 1 % |")
     lines = [head, "|" + "|".join("---" for _ in range(head.count("|") - 1)) + "|"]
     for r in records:
         name = f"{r['axis']}{' (reference)' if r['reference'] else ''}"
         miss = f" (no {', '.join(r['missing_waves'])})" if r["missing_waves"] else ""
-        lines.append(f"| {r['dim']} | {name} | {r['D_um']:g} | {r['precision']} | {r['cfl']:g} | {r['h_factor']:g} "
+        lines.append(f"| {r['dim']} | {name} | {r['D_um']:g} | {r['precision']} | {r['cfl']:g} | {r['integrator']} "
+                     f"| {r['h_factor']:g} "
                      f"| {r['continuity']} | {r['particles']} | {r['steps']} | {r['wall_s']:.1f} "
                      f"| {_fmt(r['front_um'], '.2f')} | {_fmt(r['speed_pct'], '.2f')} "
                      f"| {_fmt(r['state_pct'], '.2f')}{miss} | {_fmt(r['vanish_ns'], '.2f')} "
@@ -168,7 +173,7 @@ def plot(records: list[dict], path: Path) -> Path:
         for r in (r for r in records if r["dim"] == dim and not r["reference"]):
             err = max(r["state_pct"] or 0.0, 1e-3)
             ax.loglog(r["wall_s"], err, "o", color="tab:blue" if r["precision"] == "f64" else "tab:orange")
-            ax.annotate(f"{r['axis']}: D {r['D_um']:g}, CFL {r['cfl']:g}, h {r['h_factor']:g}"
+            ax.annotate(f"{r['axis']}: D {r['D_um']:g}, CFL {r['cfl']:g} {r['integrator']}, h {r['h_factor']:g}"
                         f"{', ' + r['continuity'] if r['continuity'] != defaults.continuity else ''}, "
                         f"{r['precision']}",
                         (r["wall_s"], err), fontsize=6, xytext=(3, 3), textcoords="offset points")
@@ -190,7 +195,8 @@ def presets_section(records: list[dict]) -> str:
             opts = p[dim]
             match = [r for r in records if r["dim"] == dim and r["D_um"] == opts["D_um"]
                      and r["precision"] == opts["precision"] and r["cfl"] == opts.get("cfl", defaults.cfl)
-                     and r["h_factor"] == defaults.h_factor and r["continuity"] == defaults.continuity]
+                     and r["h_factor"] == defaults.h_factor and r["continuity"] == defaults.continuity
+                     and r["integrator"] == defaults.integrator]
             what = f"{dim}D: D = {opts['D_um']:g} um, {opts['precision']}, CFL {opts.get('cfl', defaults.cfl):g}"
             if match and match[0]["reference"]:
                 r = match[0]
