@@ -199,6 +199,10 @@ class ContactSPH:
         self.sum_vec = ti.Vector.field(self.dim, ti.f64, ())
         self.grid = CellGrid(self.n, self.dim, grid_capacity, real, config.periodic_x)
         self.support = smoothing.SUPPORT * config.h_factor
+        mat = ti.types.matrix(self.dim, self.dim, real)
+        #: particle i's state as each of its pairs reads it (:meth:`own_state`)
+        self.own_t = ti.types.struct(U=ti.types.vector(self.dim, real), rho=real, D=real, Z=real, Zt=real, sig=mat,
+                                     R=mat, wall=real, n=real)
 
     # ---- the piston table -----------------------------------------------------------------
     @ti.func
@@ -371,69 +375,42 @@ class ContactSPH:
                 if ti.static(self.cfg.strength):
                     self.s.dS[i] = ti.Vector.zero(self.real, self.s.n_S)
                 continue
-            Ui = self.s.U[i]
-            rho_i = self.s.rho[i]
-            Di = self.spacing(i)
-            Zi = rho_i * self.longitudinal_speed(i)
-            sig_i = self.stress(i)
-            R_i = self.artificial_stress(sig_i)
-            Zti = ti.cast(0.0, self.real)
-            if ti.static(self.cfg.strength):
-                Zti = ti.sqrt(rho_i * self.s.G[i])
+            own = self.own_state(i)
             acc_U = ti.Vector.zero(self.real, self.dim)
             acc_e = ti.cast(0.0, self.real)
             acc_L = ti.Matrix.zero(self.real, self.dim, self.dim)
             acc_B = ti.Matrix.zero(self.real, self.dim, self.dim)
             acc_F = ti.cast(0.0, self.real)
-            wall_i = ti.cast(self.s.drive[i] >= 0, self.real)
-            ni = self.clamped_norm(i)
             # candidates farther than the widest possible support are dropped before any of their
             # state is read (two thirds of the 3^dim cells' particles)
-            reach = smoothing.SUPPORT * 0.5 * self.cfg.h_factor * (Di + self.D_max[None])
+            reach = smoothing.SUPPORT * 0.5 * self.cfg.h_factor * (own.D + self.D_max[None])
             reach2 = reach * reach
-            c = self.grid.home_cell(xi)
-            for k_row in range(self.grid.n_rows):
-                b1, e1, b2, e2 = self.grid.row_span(c, k_row)
-                for q in range(e1 - b1 + e2 - b2):
-                    j = self.grid.sorted[ti.select(q < e1 - b1, b1 + q, b2 + q - (e1 - b1))]
-                    d = self.grid.separation(xi, self.s.x[j])
-                    if j != i and d.norm_sqr() < reach2:
-                        dB, dF, dL, dU, de = self.pair_terms(i, j, d, self.s.U[j], self.stress(j), Ui, rho_i, Di,
-                                                             Zi, Zti, sig_i, R_i, wall_i, ni)
-                        acc_B += dB
-                        acc_F += dF
-                        acc_L += dL
-                        acc_U += dU
-                        acc_e += de
-            if ti.static(self.mirror):
-                # the images of the neighbours in the mirror planes x = a and x = b (symmetry planes)
-                for side in ti.static(range(2)):
-                    a = ti.static(self.cfg.mirror_x[side])
-                    if ti.abs(xi[0] - a) < reach:
-                        xm = xi
-                        xm[0] = 2.0 * a - xi[0]
-                        cm = self.grid.home_cell(xm)
-                        for k_row in range(self.grid.n_rows):
-                            b1, e1, b2, e2 = self.grid.row_span(cm, k_row)
-                            for q in range(e1 - b1):
-                                j = self.grid.sorted[b1 + q]
-                                xj = self.s.x[j]
-                                xj[0] = 2.0 * a - xj[0]
-                                if (xj - xi).norm_sqr() < reach2:
-                                    Uj = self.s.U[j]
-                                    Uj[0] = -Uj[0]
-                                    sig_j = self.stress(j)
-                                    sig_j[0, 1] = -sig_j[0, 1]
-                                    sig_j[1, 0] = -sig_j[1, 0]
-                                    dB, dF, dL, dU, de = self.pair_terms(i, j, xj - xi, Uj, sig_j, Ui, rho_i, Di, Zi,
-                                                                         Zti, sig_i, R_i, wall_i, ni)
-                                    acc_B += dB
-                                    acc_F += dF
-                                    acc_L += dL
-                                    acc_U += dU
-                                    acc_e += de
-            self.s.dU[i] = 2.0 / rho_i * acc_U
-            self.s.de[i] = 2.0 / rho_i * acc_e
+            # the neighbours themselves (image 0), then their images in the symmetry planes x = a
+            # (image 1) and x = b (image 2), each found from the cell of i's own image in that plane
+            for image in ti.static(range(3 if self.mirror else 1)):
+                xq = xi
+                near = True
+                if ti.static(image > 0):
+                    a = ti.static(self.cfg.mirror_x[image - 1])
+                    xq[0] = 2.0 * a - xi[0]
+                    near = ti.abs(xi[0] - a) < reach
+                if near:
+                    c = self.grid.home_cell(xq)
+                    for k_row in range(self.grid.n_rows):
+                        b1, e1, b2, e2 = self.grid.row_span(c, k_row)
+                        for q in range(e1 - b1 + e2 - b2):
+                            j = self.grid.sorted[ti.select(q < e1 - b1, b1 + q, b2 + q - (e1 - b1))]
+                            d = self.image_separation(xi, j, image)
+                            if (image > 0 or j != i) and d.norm_sqr() < reach2:
+                                Uj, sig_j = self.image_state(j, image)
+                                dB, dF, dL, dU, de = self.pair_terms(i, j, d, Uj, sig_j, own)
+                                acc_B += dB
+                                acc_F += dF
+                                acc_L += dL
+                                acc_U += dU
+                                acc_e += de
+            self.s.dU[i] = 2.0 / own.rho * acc_U
+            self.s.de[i] = 2.0 / own.rho * acc_e
             L = 2.0 * self.corrected_gradient(acc_L, acc_B)
             self.s.theta_dot[i] = L.trace()
             self.s.kn_next[i] = acc_B.trace() / self.dim
@@ -443,10 +420,48 @@ class ContactSPH:
                 self.s.dS[i] = self.deviator_rate(i, L)
 
     @ti.func
-    def pair_terms(self, i, j, d, Uj, sig_j, Ui, rho_i, Di, Zi, Zti, sig_i, R_i, wall_i, ni):
+    def own_state(self, i):
+        """What every pair of particle i reads of i (:attr:`own_t`), computed once per evaluation."""
+        rho = self.s.rho[i]
+        sig = self.stress(i)
+        Zt = ti.cast(0.0, self.real)
+        if ti.static(self.cfg.strength):
+            Zt = ti.sqrt(rho * self.s.G[i])
+        return self.own_t(U=self.s.U[i], rho=rho, D=self.spacing(i), Z=rho * self.longitudinal_speed(i), Zt=Zt,
+                          sig=sig, R=self.artificial_stress(sig), wall=ti.cast(self.s.drive[i] >= 0, self.real),
+                          n=self.clamped_norm(i))
+
+    @ti.func
+    def image_separation(self, xi, j, image: ti.template()):
+        """x_j - x_i for neighbour j itself (image 0: the minimum image along periodic x) or for its
+        image in the symmetry plane x = a (image 1) or x = b (image 2)."""
+        xj = self.s.x[j]
+        if ti.static(image > 0):
+            xj[0] = 2.0 * self.cfg.mirror_x[image - 1] - xj[0]
+        d = xj - xi
+        if ti.static(image == 0):
+            d = self.grid.separation(xi, xj)
+        return d
+
+    @ti.func
+    def image_state(self, j, image: ti.template()):
+        """Velocity and stress of neighbour j itself or of its mirror image (U_x and the shear
+        stress reversed)."""
+        Uj = self.s.U[j]
+        sig_j = self.stress(j)
+        if ti.static(image > 0):
+            Uj[0] = -Uj[0]
+            sig_j[0, 1] = -sig_j[0, 1]
+            sig_j[1, 0] = -sig_j[1, 0]
+        return Uj, sig_j
+
+    @ti.func
+    def pair_terms(self, i, j, d, Uj, sig_j, own):
         """The contributions of neighbour j (separation d = x_j - x_i, velocity Uj, stress sig_j:
         its own, or its mirror image's) to particle i's sums B, tr(B f^n) (the artificial stress's
-        share of the normalisation), L, dU and de."""
+        share of the normalisation), L, dU and de; ``own``: particle i's :meth:`own_state`."""
+        Ui, Di, Zi, Zti = own.U, own.D, own.Z, own.Zt
+        sig_i, R_i, wall_i, ni = own.sig, own.R, own.wall, own.n
         dB = ti.Matrix.zero(self.real, self.dim, self.dim)
         dF = ti.cast(0.0, self.real)
         dL = ti.Matrix.zero(self.real, self.dim, self.dim)
