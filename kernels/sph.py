@@ -229,7 +229,7 @@ class ContactSPH:
                 self.drive_col_P[col] = val
                 p = self.drive_probe[col]
                 sig = self.stress(p)[self.axis, self.axis]
-                Z = self.s.rho[p] * self.longitudinal_speed(p)
+                Z = self.s.rho[p] * self.s.cl[p]
                 val = self.s.U[p][self.axis] + (val + sig) / Z
             self.drive_col_v[col] = val
         for i in range(self.n):
@@ -276,13 +276,6 @@ class ContactSPH:
             D = ti.sqrt(V)
         return D
 
-    @ti.func
-    def longitudinal_speed(self, i):
-        c = self.s.cb[i]
-        if ti.static(self.cfg.strength):
-            c = ti.sqrt(c * c + 4.0 / 3.0 * self.s.G[i] / self.s.rho[i])
-        return c
-
     @ti.kernel
     def _prepare(self):
         """EoS state and shear modulus of every particle; the CFL time step and checks."""
@@ -303,15 +296,21 @@ class ContactSPH:
                 ti.atomic_or(self.status[None], BAD_STATE)
                 ti.atomic_max(self.bad_particle[None], i)
             self.s.P[i] = ti.max(P, self.mat_pmin[m])
-            self.s.cb[i] = ti.sqrt(ti.max(c2, 0.0))
+            cl2 = ti.max(c2, 0.0)
             if ti.static(self.cfg.strength):
                 sp = self.mat_str[m]
-                self.s.G[i] = strength_formulas.shear_modulus(rho * c2, sp[0], sp[1], sp[2])
-            if ti.static(self.cfg.spall):
+                G = strength_formulas.shear_modulus(rho * c2, sp[0], sp[1], sp[2])
+                if ti.static(self.cfg.spall):
+                    G *= ti.cast(self.fail_in_tension(i) == 0, self.real)
+                self.s.Zt[i] = ti.sqrt(rho * G)
+                cl2 += 4.0 / 3.0 * G / rho
+            elif ti.static(self.cfg.spall):
                 self.fail_in_tension(i)
+            self.s.cl[i] = ti.sqrt(cl2)
             D = self.spacing(i)
+            self.s.D[i] = D
             ti.atomic_max(self.D_max[None], D)
-            ti.atomic_min(self.dt_min[None], self.cfg.cfl * self.cfg.h_factor * D / self.longitudinal_speed(i))
+            ti.atomic_min(self.dt_min[None], self.cfg.cfl * self.cfg.h_factor * D / self.s.cl[i])
         if self.support * self.D_max[None] > self.grid.cell_size[None]:
             self.status[None] |= CELL_TOO_SMALL
 
@@ -319,7 +318,8 @@ class ContactSPH:
     def fail_in_tension(self, i):
         """Spall (module tension): a sample particle whose largest principal stress exceeds its
         material's spall strength fails for good; a failed one has no deviator, no shear modulus
-        and no tension (P >= 0), and its contacts carry no tension (:meth:`pair_terms`)."""
+        and no tension (P >= 0), and its contacts carry no tension (:meth:`pair_terms`). Returns
+        the failure flag."""
         if self.s.drive[i] < 0 and self.s.failed[i] == 0:
             sig1 = -self.s.P[i]
             if ti.static(self.cfg.strength):
@@ -334,7 +334,7 @@ class ContactSPH:
             self.s.P[i] = ti.max(self.s.P[i], 0.0)
             if ti.static(self.cfg.strength):
                 self.s.S[i] = ti.Vector.zero(self.real, self.s.n_S)
-                self.s.G[i] = 0.0
+        return self.s.failed[i]
 
     # ---- the contact fluxes ----------------------------------------------------------------
     @ti.func
@@ -426,8 +426,8 @@ class ContactSPH:
         sig = self.stress(i)
         Zt = ti.cast(0.0, self.real)
         if ti.static(self.cfg.strength):
-            Zt = ti.sqrt(rho * self.s.G[i])
-        return self.own_t(U=self.s.U[i], rho=rho, D=self.spacing(i), Z=rho * self.longitudinal_speed(i), Zt=Zt,
+            Zt = self.s.Zt[i]
+        return self.own_t(U=self.s.U[i], rho=rho, D=self.s.D[i], Z=rho * self.s.cl[i], Zt=Zt,
                           sig=sig, R=self.artificial_stress(sig), wall=ti.cast(self.s.drive[i] >= 0, self.real),
                           n=self.clamped_norm(i))
 
@@ -469,12 +469,12 @@ class ContactSPH:
         de = ti.cast(0.0, self.real)
         slip = False
         r = d.norm()
-        h = 0.5 * self.cfg.h_factor * (Di + self.spacing(j))
+        h = 0.5 * self.cfg.h_factor * (Di + self.s.D[j])
         if r < smoothing.SUPPORT * h and r > 0.0:
             e = d / r
             w = self.s.mass[j] / self.s.rho[j] * smoothing.cubic_spline_dwdr_abs(r, h, self.dim)
             dB = (w * r) * e.outer_product(e)
-            Zj = self.s.rho[j] * self.longitudinal_speed(j)
+            Zj = self.s.rho[j] * self.s.cl[j]
             wall_j = ti.cast(self.s.drive[j] >= 0, self.real)
             s_wall = ti.cast(0.0, self.real)
             if ti.static(self.traction_drive):
@@ -503,7 +503,7 @@ class ContactSPH:
                 ut = 0.5 * (ut_i + ut_j)
                 st = ti.cast(0.0, self.real)
                 if ti.static(self.cfg.strength):
-                    Ztj = ti.sqrt(self.s.rho[j] * self.s.G[j])
+                    Ztj = self.s.Zt[j]
                     slip = Zti * Ztj == 0.0
                     if Zti + Ztj > 0.0:
                         ut, st = riemann.contact_state_wall(ut_i, ut_j, tv.dot(sig_i @ e), tv.dot(sig_j @ e), Zti, Ztj,
@@ -583,7 +583,7 @@ class ContactSPH:
     def deviator_rate(self, i, L):
         """Hooke's law with the Jaumann rate: dS/dt = 2G (eps_dot - tr(eps_dot) I/3) + W S - S W,
         eps_dot = (L + L^T)/2, W = (L - L^T)/2 (uniaxial strain in 1D, plane strain in 2D)."""
-        G = self.s.G[i]
+        G = self.s.Zt[i] * self.s.Zt[i] / self.s.rho[i]
         out = ti.Vector.zero(self.real, self.s.n_S)
         if ti.static(self.dim == 1):
             out[0] = 4.0 / 3.0 * G * L[0, 0]

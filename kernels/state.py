@@ -33,14 +33,14 @@ class ParticleState:
         # primary state, its copy at the start of the step, and its rates
         self.x, self.U, self.x_n, self.U_n, self.dU = (vec.field() for _ in range(5))
         self.rho, self.e, self.rho_n, self.e_n, self.de, self.theta_dot = (ti.field(real) for _ in range(6))
-        self.mass, self.P, self.cb, self.kn, self.kn_next = (ti.field(real) for _ in range(5))
+        self.mass, self.P, self.cl, self.D, self.kn, self.kn_next = (ti.field(real) for _ in range(6))
         self.mat, self.drive = ti.field(ti.i32), ti.field(ti.i32)
         names = ["x", "U", "x_n", "U_n", "dU", "rho", "e", "rho_n", "e_n", "de", "theta_dot",
-                 "mass", "P", "cb", "kn", "kn_next", "mat", "drive"]
+                 "mass", "P", "cl", "D", "kn", "kn_next", "mat", "drive"]
         if self.strength:
             self.S, self.S_n, self.dS = (svec.field() for _ in range(3))
-            self.G = ti.field(real)
-            names += ["S", "S_n", "dS", "G"]
+            self.Zt = ti.field(real)
+            names += ["S", "S_n", "dS", "Zt"]
         if self.artificial_stress:
             self.kf, self.kf_next = ti.field(real), ti.field(real)
             names += ["kf", "kf_next"]

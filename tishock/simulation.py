@@ -253,7 +253,7 @@ class Simulation:
         """What is wrong with particle i (the loop guard's message): which quantity, its value."""
         from tishock.kernels import sph
 
-        names = ["x", "U", "rho", "e", "P", "cb"] + (["S"] if self.strength else [])
+        names = ["x", "U", "rho", "e", "P"] + (["S"] if self.strength else [])
         f = {k: np.asarray(v[i], dtype=np.float64) for k, v in self.state.download(names).items()}
         if not np.all(np.isfinite(f["x"])):
             what = f"position x = {f['x']} um is not finite"
@@ -274,8 +274,8 @@ class Simulation:
                 f"{self.materials[int(self.state.mat[i])].name}): {what}")
 
     def _fastest_particle(self) -> int:
-        f = self.state.download(["mass", "rho", "cb"])
-        return int(np.argmin((f["mass"] / f["rho"]) ** (1.0 / self.dim) / np.maximum(f["cb"], 1e-300)))
+        f = self.state.download(["D", "cl"])
+        return int(np.argmin(f["D"] / np.maximum(f["cl"], 1e-300)))
 
     def _piston_power(self) -> tuple[float, np.ndarray]:
         if self.n_drive == 0:
