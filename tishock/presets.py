@@ -25,8 +25,9 @@ PRESETS = {
                    "meant for a GPU",
         1: {"D_um": 0.05, "precision": "f64"},
         2: {"D_um": 0.25, "precision": "f64"},
-        "cost": {2: "not run here: the half slab is 1.2 million particles x ~2,700 steps; extrapolated "
-                    "from the bench (0.5 M particle-steps/s, f64, 2 threads), about 1.8 h on 2 CPU cores"},
+        "cost": {2: "not run by the study: the half slab is 1.22 million particles x 3,220 steps; run "
+                    "alone at 6e12 W/cm^2 (docs/speed.md): step loop 1,049 s (17.5 min) on 2 CPU cores, "
+                    "f64, midpoint integrator, peak memory 908 MiB; Table 1 within 4.2 %"},
     },
 }
 
