@@ -55,7 +55,10 @@ explicit midpoint rule with the half step predicted from the previous step's (mi
 y_1/2 = y0 + dt/2 f_(-1/2), y = y0 + dt f(y_1/2) (positions: x_1/2 = x0 + dt/2 U0), one rates
 evaluation per step, second order (the predictor's error is O(dt^2), as Spheral's
 CheapSynchronousRK2); its linear stability on the upwind advection operator ends at half of
-Heun's Courant number, so it costs half as much at the same dt, not at the stability limit.
+Heun's Courant number, so it costs half as much at the same dt, not at the stability limit. Its
+final stage books the kinetic energy's change, m dU.(U0 + U1)/2, against the work the rates were
+evaluated with (at U_1/2) and puts the difference, m dt dU.(U_1/2 - U0 - dt dU/2), into e
+(``advance(kinetic=1)``), so total energy is conserved to round-off (docs/speed.md).
 
 Tension (``tension``): with ``artificial_stress`` = eps > 0, a pair where either side has a
 positive principal stress adds the traction (f^4 - kf_ij) (R_i + R_j)/2 . e against the SPH
@@ -628,7 +631,8 @@ class ContactSPH:
     def advance(self, dt_: ti.f64, w_start: ti.f64, w_rate: ti.f64, kinetic: ti.i32):
         """One stage y = w_start y_n + (1 - w_start) y + w_rate dt f, with f the last rates
         (positions: f = U, the velocity now), ln(rho) so integrated (rho stays positive),
-        w_start 0, 1/2 or 1, and the von Mises radial return after it (module docstring)."""
+        w_start 0, 1/2 or 1, and the von Mises radial return after it; kinetic = 1 books the
+        kinetic energy's change against the work at the rates' velocity (module docstring)."""
         dt = ti.cast(dt_, self.real)
         a = ti.cast(w_start, self.real)  # weight of the start-of-step state
         b = 1.0 - a
