@@ -96,3 +96,29 @@ def test_sigterm_leaves_a_valid_checkpoint_and_the_run_resumes(tmp_path):
     want = json.loads((ref / "summary.json").read_text())
     assert got == want
     assert len(io.read_pvd(run)) == len(io.read_pvd(ref))
+
+
+_THREADS_SCRIPT = """
+import sys, numpy as np
+from tishock import runtime
+runtime.init(arch="cpu", precision="f64", threads=int(sys.argv[1]))
+from tishock.scenarios import diamond
+sim = diamond.setup(diamond.DiamondScene(dim=2, D_um=1.0, width_um=60.0, depth_um=40.0, t_end_ns=3.0, spall=True))
+sim.run(3.0)
+np.savez(sys.argv[2], steps=sim.steps, **sim.fields())
+"""
+
+
+def test_results_do_not_depend_on_the_thread_count(tmp_path):
+    """The same 2D half slab (mirror planes, strength, artificial stress, spall) to 3 ns on one
+    and on two CPU threads: every field bit for bit the same (every sum is a gather in a fixed
+    order; the only atomics are max/min, which do not depend on the order)."""
+    out = {}
+    for threads in (1, 2):
+        out[threads] = tmp_path / f"threads_{threads}.npz"
+        subprocess.run([sys.executable, "-c", _THREADS_SCRIPT, str(threads), str(out[threads])], check=True,
+                       capture_output=True)
+    one, two = np.load(out[1]), np.load(out[2])
+    assert int(one["steps"]) > 50
+    for k in one.files:
+        assert np.array_equal(one[k], two[k]), k
