@@ -124,6 +124,22 @@ def test_the_command_writes_images_lineouts_and_fronts(run_8ns):
         assert (run_8ns / "pci" / name).is_file()
 
 
+def test_the_default_window_starts_past_the_moved_piston(run_8ns):
+    """The command as the README gives it (no --window): the window starts past the piston
+    layer, which has moved into the sample under the spot, so no grid point lies in the empty
+    ground behind it (before, that ground was NaN and made the whole image NaN); the image is
+    finite and the elastic front is found within 3 um of the particle data's."""
+    assert cli.main(["pci", str(run_8ns), "--t-ns", "8"]) == 0
+    entry = io.read_json(run_8ns / "pci" / "fronts.json")["times"][0]
+    points, data = io.read_frame(dict(io.read_pvd(run_8ns))[8.0])
+    top = points[:, 1][data["piston"] != 0].max()
+    assert entry["window_um"][2] > top
+    counts, _ = pci.read_detector_image(run_8ns / "pci" / "pci_8ns.png")
+    assert counts.std() > 0
+    assert entry["elastic"]["y_image_um"] is not None
+    assert abs(entry["elastic"]["offset_um"]) < 3.0
+
+
 @pytest.mark.parametrize("argv, words", [
     (["--t-ns", "7"], ["--t-ns=7", "5, 8"]),
     (["--distance-mm", "-110"], ["--distance-mm", "-110", "> 0"]),

@@ -244,7 +244,8 @@ class Optics:
 @dataclass(frozen=True)
 class Sample:
     """A 2D frame's particles as the projection needs them: positions (um), density (g/cm^3),
-    the lattice (D0 um, rho0 g/cm^3, h_factor) and the spot axis x (um)."""
+    the lattice (D0 um, rho0 g/cm^3, h_factor), the spot axis x (um) and the highest point of the
+    piston layer (um; -inf without one)."""
 
     x_um: np.ndarray
     y_um: np.ndarray
@@ -253,13 +254,16 @@ class Sample:
     rho0_g_cc: float
     h_factor: float
     axis_x_um: float
+    piston_top_um: float = -np.inf
 
     def interior_um(self) -> tuple[float, float, float, float]:
         """(x0, x1, y0, y1): the particles' extent less one kernel support (2 h) at each side,
-        where the SPH field is not cut by a face."""
+        where the SPH field is not cut by a face; along y it starts a support past the piston
+        layer's highest point (the driven face moves into the sample, and the ground the piston
+        has left behind it holds no particle)."""
         m = 2.0 * smoothing.SUPPORT * 0.5 * self.h_factor * self.D0_um
         return (float(self.x_um.min()) + m, float(self.x_um.max()) - m,
-                float(self.y_um.min()) + m, float(self.y_um.max()) - m)
+                max(float(self.y_um.min()), self.piston_top_um) + m, float(self.y_um.max()) - m)
 
 
 def _axis_grid(lo_um: float, hi_um: float, d_um: float, pad: int) -> np.ndarray:
@@ -328,12 +332,15 @@ def synthetic_image(sample: Sample, window_um: tuple[float, float, float, float]
 def sample_from_frame(points, data: dict, D0_um: float, rho0_g_cc: float, h_factor: float,
                       axis_x_um: float, mirrored: bool) -> Sample:
     """The Sample of a frame (tishock.io.read_frame): every particle, piston rows included (they
-    are the sample's driven face); a half slab (`mirrored`) with its mirror image in the plane
-    x = axis_x_um, so the whole spot is imaged."""
+    carry the field up to the driven face; the interior starts past their highest point); a half
+    slab (`mirrored`) with its mirror image in the plane x = axis_x_um, so the whole spot is
+    imaged."""
     x, y, rho = points[:, 0], points[:, 1], np.asarray(data["rho_gcc"], float)
+    piston = np.asarray(data["piston"]) != 0 if "piston" in data else np.zeros(len(x), bool)
+    top = float(y[piston].max()) if piston.any() else -np.inf
     if mirrored:
         x, y, rho = np.concatenate([x, 2.0 * axis_x_um - x]), np.concatenate([y, y]), np.concatenate([rho, rho])
-    return Sample(x, y, rho, D0_um, rho0_g_cc, h_factor, axis_x_um)
+    return Sample(x, y, rho, D0_um, rho0_g_cc, h_factor, axis_x_um, top)
 
 
 # ------------------------------------------------------------------------- lineouts and fronts
