@@ -299,16 +299,15 @@ class ContactSPH:
                 ti.atomic_or(self.status[None], BAD_STATE)
                 ti.atomic_max(self.bad_particle[None], i)
             self.s.P[i] = ti.max(P, self.mat_pmin[m])
+            failed = 0
+            if ti.static(self.cfg.spall):
+                failed = self.fail_in_tension(i)
             cl2 = ti.max(c2, 0.0)
             if ti.static(self.cfg.strength):
                 sp = self.mat_str[m]
-                G = strength_formulas.shear_modulus(rho * c2, sp[0], sp[1], sp[2])
-                if ti.static(self.cfg.spall):
-                    G *= ti.cast(self.fail_in_tension(i) == 0, self.real)
+                G = strength_formulas.shear_modulus(rho * c2, sp[0], sp[1], sp[2]) * ti.cast(failed == 0, self.real)
                 self.s.Zt[i] = ti.sqrt(rho * G)
                 cl2 += 4.0 / 3.0 * G / rho
-            elif ti.static(self.cfg.spall):
-                self.fail_in_tension(i)
             self.s.cl[i] = ti.sqrt(cl2)
             D = self.spacing(i)
             self.s.D[i] = D

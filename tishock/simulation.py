@@ -291,7 +291,7 @@ class Simulation:
             raise SimulationError(f"step {self.steps}, t = {self.t_ns:.6g} ns: the time step collapsed to "
                                   f"{dt_cfl:.3g} ns, below {DT_FLOOR_FRACTION:g} of the first step's "
                                   f"{self.dt_first_ns:.3g} ns (particle {self._fastest_particle()} has the "
-                                  "shortest D/c_b)")
+                                  "shortest D/c_l)")
         return dt_cfl if dt_max_ns is None else min(dt_cfl, dt_max_ns)  # the last step lands on the end time
 
     def step(self, dt_max_ns: float | None = None) -> float:
