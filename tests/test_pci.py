@@ -82,7 +82,7 @@ def _image_fronts(run, t_ns, window):
     frames = dict(io.read_pvd(run))
     points, data = io.read_frame(frames[t_ns])
     sample = pci.sample_from_frame(points, data, 1.0, 3.51, 1.2, 150.0, True)
-    image = pci.synthetic_image(sample, window, pci.Optics(geometry="axisymmetric"))
+    image = pci.synthetic_image(sample, window, pci.Optics())
     I = pci.lineout(image.relative, image.x_um, 150.0, 10.0)
     fr = io.read_fronts(run / "fronts.csv")
     k = int(np.argmin(np.abs(fr["t_ns"] - t_ns)))

@@ -231,7 +231,7 @@ class Optics:
 
     E_keV: float = E_KEV
     z_mm: float = DISTANCE_MM
-    geometry: str = "plane"
+    geometry: str = "axisymmetric"  # the round spot; "plane" puts the fronts off (docs/pci.md)
     thickness_um: float = THICKNESS_UM
     material: str = "C"
     beam_fwhm_um: float = BEAM_FWHM_UM

@@ -49,7 +49,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--t-ns", type=float, nargs="+", default=None, help="frame times (default: every frame)")
     p.add_argument("--distance-mm", type=_positive, default=pci.DISTANCE_MM, help="sample to detector (default 110)")
     p.add_argument("--energy-keV", type=_positive, default=pci.E_KEV, help="photon energy (default 7)")
-    p.add_argument("--geometry", choices=pci.GEOMETRIES, default="axisymmetric",
+    p.add_argument("--geometry", choices=pci.GEOMETRIES, default=pci.Optics.geometry,
                    help="axisymmetric: the x-y field as the r-y field of the round spot (default, the "
                         "experiment); plane: uniform along the beam over the thickness")
     p.add_argument("--window", type=float, nargs=4, metavar=("X0", "X1", "Y0", "Y1"), default=None,
