@@ -59,3 +59,31 @@ def contact_state_wall(u_i, u_j, s_i, s_j, Z_i, Z_j, wall_i, wall_j, traction: b
     u_star = ops.where(only_j, u_j_side, ops.where(only_i, u_i_side, u_free))
     s_star = ops.where(only_j, s_j_side, ops.where(only_i, s_i_side, s_free))
     return u_star, s_star
+
+
+def minmod(a, b):
+    """The smaller in size of a and b where they agree in sign, else 0 (Roe 1986; van Leer 1979)."""
+    smaller = ops.where(ops.absolute(a) < ops.absolute(b), a, b)
+    return ops.where(a * b > 0.0, smaller, 0.0 * a)
+
+
+def characteristic_states(u_i, u_j, s_i, s_j, Z_i, Z_j, du_i, du_j, ds_i, ds_j):
+    """(s_i+, s_j+): second-order contact states, as the tractions that, with the particles' own
+    velocities u_i, u_j, give :func:`contact_state` the extrapolated characteristics.
+
+    The contact solve takes from side i only its outgoing characteristic w_i = s - Z_i u
+    (s* - Z_i u* = w_i) and from j only w_j = s + Z_j u (s* + Z_j u* = w_j). Each is extrapolated
+    from its own particle half the pair's separation with its gradient (du_*, ds_*: the changes of
+    u and s over the separation x_j - x_i), limited by :func:`minmod` against its change between
+    the two particles: a MUSCL reconstruction of the characteristic variables, the
+    upwind one on each side (van Leer 1979; characteristic limiting as in Godunov codes for
+    systems, and the pair form of Godunov SPH, Inutsuka, JCP 179, 238 (2002)). For linear
+    acoustics this is a scalar MUSCL scheme on each of the two waves (no new extremum); each
+    side's state lies between its characteristic's values at the two particles. Then
+    s_i+ = w_i+ + Z_i u_i and s_j+ = w_j+ - Z_j u_j. Swapping i and j (and reversing the
+    separation, so u and its slopes change sign) swaps the two states: the contact state stays
+    antisymmetric, bit for bit."""
+    du, ds = u_j - u_i, s_j - s_i
+    s_i_plus = s_i + 0.5 * minmod(ds_i - Z_i * du_i, ds - Z_i * du)
+    s_j_plus = s_j - 0.5 * minmod(ds_j + Z_j * du_j, ds + Z_j * du)
+    return s_i_plus, s_j_plus

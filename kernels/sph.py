@@ -47,6 +47,26 @@ left e = -15 MJ/kg at the laser-driven face and -11 MJ/kg in a jittered 2D pisto
 loop guard). The ablator scene (polystyrene, pressure drive) runs "contact". Both are a
 compile-time switch.
 
+Second-order contact states (``reconstruction = "second"``; "first" takes the particles' own).
+A gather before the rates (``_gather(gradients=True)``) computes each particle's corrected
+velocity and stress gradients gU, gsig (B^-1 corrected, exact for linear fields; the stress
+gradient without piston contacts, whose frozen stress is no sample stress), each component
+scaled so that the particle's value extrapolated over half its neighbourhood's reach stays inside
+the range its neighbours span (``range_limited``: Barth-Jespersen). Each pair's contact solve
+then takes, from each side, its outgoing characteristic (s - Z u from i, s + Z u from j, normal
+and tangential) extrapolated to the pair's midpoint with those gradients and limited by minmod
+against its change between the two particles (``riemann.characteristic_states``); the
+impedances are the particles' own. Three places stay first order: piston contacts, pairs that
+close faster than SHOCK_JUMP = 1 % of the longitudinal speed (a captured shock: its pairs close
+at a fixed fraction of the jump whatever D, while a smooth compression's pairs close at D times
+its strain rate), and particles without neighbours in range. Without that switch the sharper
+shock ends 0.14 % too dense behind a 6 km/s piston (P +0.54 %) and the diamond precursor 1.4 % above
+the HEL, whatever D (measured; docs/tradeoffs.md). The antisymmetry of the pair, and so the
+conservation of momentum and energy, is kept bit for bit. Measured: order 1.85 on a smooth pulse
+(first order: 0.83; ``scenarios/pulse``); +80 bytes per particle in 2D f64 (the two gradients).
+The limiter kept is minmod: van Leer and MC gave a sharper diamond precursor 0.75 % above the HEL
+and negative e at the piston face of the pulse at D = 0.4 um (the loop guard stopped it).
+
 Integration (``advance``: y = a y_n + (1 - a) y + c dt f, f the last rates), with ln(rho)
 integrated (so rho stays positive) and the von Mises radial return applied after each stage;
 dt = CFL min_i h_i / c_i at the start of the step. "heun": the two-stage SSP Runge-Kutta scheme,
@@ -123,6 +143,15 @@ N_EOS_PARAMS = 24
 #: the EoS kinds the kernels evaluate (the registry of tishock.kernels.eos)
 EOS_FORMULAS = eos_formulas.FORMULAS
 
+#: second-order contact states switch to first order in a pair that closes faster than this
+#: fraction of its mean longitudinal sound speed: a captured shock (its pairs close at a fixed
+#: fraction of the jump, whatever D), not a smooth compression (whose pairs close at D times its
+#: strain rate) (module docstring)
+SHOCK_JUMP = 0.01
+
+#: the contact states: the two particles' own ("first" order) or extrapolated to the contact ("second")
+RECONSTRUCTIONS = ("first", "second")
+
 
 @dataclass(frozen=True)
 class SolverConfig:
@@ -139,6 +168,7 @@ class SolverConfig:
     drive_mode: str = "velocity"  # the piston table holds velocities (km/s) or pressures (GPa)
     artificial_stress: float = 0.0  # eps of the artificial stress against the tensile instability (0: none)
     spall: bool = False  # a material has a spall strength: particles fail (the ``failed`` flag)
+    reconstruction: str = "first"  # the contact's states: the particles' own ("first") or extrapolated ("second")
 
 
 @ti.data_oriented
@@ -151,6 +181,12 @@ class ContactSPH:
         for kind in config.eos_kinds:
             if kind not in EOS_FORMULAS:
                 raise ValueError(f"eos kind {kind!r} is not known; choose one of {', '.join(EOS_FORMULAS)}")
+        if config.reconstruction not in RECONSTRUCTIONS:
+            raise ValueError(f"reconstruction={config.reconstruction!r} is not allowed; choose one of "
+                             f"{', '.join(RECONSTRUCTIONS)}")
+        self.second = config.reconstruction == "second"
+        if self.second and not state.gradients:
+            raise ValueError("reconstruction='second' needs a ParticleState built with gradients=True")
         self.s = state
         self.cfg = config
         self.dim = config.dim
@@ -203,9 +239,15 @@ class ContactSPH:
         self.grid = CellGrid(self.n, self.dim, grid_capacity, real, config.periodic_x)
         self.support = smoothing.SUPPORT * config.h_factor
         mat = ti.types.matrix(self.dim, self.dim, real)
-        #: particle i's state as each of its pairs reads it (:meth:`own_state`)
-        self.own_t = ti.types.struct(U=ti.types.vector(self.dim, real), rho=real, D=real, Z=real, Zt=real, sig=mat,
-                                     R=mat, wall=real, n=real)
+        vec = ti.types.vector(self.dim, real)
+        gsig = ti.types.matrix(state.n_S, self.dim, real)
+        #: particle i's state as each of its pairs reads it (:meth:`own_state`; gU, gsig: its
+        #: gradients, zero in first order)
+        self.own_t = ti.types.struct(U=vec, rho=real, D=real, Z=real, Zt=real, sig=mat, R=mat, wall=real, n=real,
+                                     gU=mat, gsig=gsig)
+        #: a neighbour's (or its mirror image's) velocity and stress, and their changes along the
+        #: pair's separation from its gradients (zero in first order) (:meth:`image_state`)
+        self.nb_t = ti.types.struct(U=vec, sig=mat, dU=vec, dsig=mat)
 
     # ---- the piston table -----------------------------------------------------------------
     @ti.func
@@ -359,23 +401,25 @@ class ContactSPH:
         return sig
 
     @ti.kernel
-    def _rates(self, skip: ti.i32):
-        """dU, de, theta_dot (and dS) of every particle from the current state (a gather).
+    def _gather(self, skip: ti.i32, gradients: ti.template()):
+        """A gather over every particle's neighbours (and their mirror images): the rates dU, de,
+        theta_dot (and dS) of the current state, or, with ``gradients``, the corrected velocity
+        and stress gradients gU, gsig the second-order contact states of the rates then use.
 
         skip = 1: particles beyond ``active_cut`` along the axis (more than 1.5 kernel supports
         ahead of the farthest particle moving faster than REST_FRACTION of the fastest one, see
-        :meth:`_measure_motion`) are at rest among particles at rest: their rates are zero to that
-        fraction and are not computed. Their kernel normalisation keeps the value of the last full
-        evaluation (the lattice has not moved).
+        :meth:`_measure_motion`) are at rest among particles at rest: their rates (and gradients)
+        are zero to that fraction and are not computed. Their kernel normalisation keeps the value
+        of the last full evaluation (the lattice has not moved). Piston particles get no gradients
+        (their contacts take first-order states).
         """
         for i in range(self.n):
             xi = self.s.x[i]
-            if skip and xi[self.axis] > self.active_cut[None]:
-                self.s.dU[i] = ti.Vector.zero(self.real, self.dim)
-                self.s.de[i] = 0.0
-                self.s.theta_dot[i] = 0.0
-                if ti.static(self.cfg.strength):
-                    self.s.dS[i] = ti.Vector.zero(self.real, self.s.n_S)
+            left_out = skip and xi[self.axis] > self.active_cut[None]
+            if ti.static(gradients):
+                left_out = left_out or self.s.drive[i] >= 0
+            if left_out:
+                self.zero_outputs(i, gradients)
                 continue
             own = self.own_state(i)
             acc_U = ti.Vector.zero(self.real, self.dim)
@@ -383,6 +427,13 @@ class ContactSPH:
             acc_L = ti.Matrix.zero(self.real, self.dim, self.dim)
             acc_B = ti.Matrix.zero(self.real, self.dim, self.dim)
             acc_F = ti.cast(0.0, self.real)
+            acc_Bs = ti.Matrix.zero(self.real, self.dim, self.dim)
+            acc_S = ti.Matrix.zero(self.real, self.s.n_S, self.dim)
+            # the neighbourhood's range of each velocity and stress component, and its reach
+            U_lo, U_hi = own.U, own.U
+            sig_lo = self.stress_components(own.sig)
+            sig_hi = sig_lo
+            r_max = ti.cast(0.0, self.real)
             # candidates farther than the widest possible support are dropped before any of their
             # state is read (two thirds of the 3^dim cells' particles)
             reach = smoothing.SUPPORT * 0.5 * self.cfg.h_factor * (own.D + self.D_max[None])
@@ -404,22 +455,53 @@ class ContactSPH:
                             j = self.grid.sorted[ti.select(q < e1 - b1, b1 + q, b2 + q - (e1 - b1))]
                             d = self.image_separation(xi, j, image)
                             if (image > 0 or j != i) and d.norm_sqr() < reach2:
-                                Uj, sig_j = self.image_state(j, image)
-                                dB, dF, dL, dU, de = self.pair_terms(i, j, d, Uj, sig_j, own)
-                                acc_B += dB
-                                acc_F += dF
-                                acc_L += dL
-                                acc_U += dU
-                                acc_e += de
-            self.s.dU[i] = 2.0 / own.rho * acc_U
-            self.s.de[i] = 2.0 / own.rho * acc_e
-            L = 2.0 * self.corrected_gradient(acc_L, acc_B)
-            self.s.theta_dot[i] = L.trace()
-            self.s.kn_next[i] = acc_B.trace() / self.dim
-            if ti.static(self.cfg.artificial_stress > 0.0):
-                self.s.kf_next[i] = acc_F / ti.max(acc_B.trace(), 1e-30)
+                                nb = self.image_state(j, image, d, ti.static(self.second and not gradients))
+                                if ti.static(gradients):
+                                    dB, dBs, dL, dS = self.gradient_terms(j, d, nb, own)
+                                    acc_B += dB
+                                    acc_Bs += dBs
+                                    acc_L += dL
+                                    acc_S += dS
+                                    if dB.trace() > 0.0:  # a neighbour within the support
+                                        r_max = ti.max(r_max, d.norm())
+                                        U_lo, U_hi = ti.min(U_lo, nb.U), ti.max(U_hi, nb.U)
+                                        if dBs.trace() > 0.0:
+                                            comps = self.stress_components(nb.sig)
+                                            sig_lo, sig_hi = ti.min(sig_lo, comps), ti.max(sig_hi, comps)
+                                else:
+                                    dB, dF, dL, dU, de = self.pair_terms(i, j, d, nb, own)
+                                    acc_B += dB
+                                    acc_F += dF
+                                    acc_L += dL
+                                    acc_U += dU
+                                    acc_e += de
+            if ti.static(gradients):
+                self.s.gU[i] = self.range_limited(self.corrected_gradient(acc_L, acc_B), own.U, U_lo, U_hi, r_max)
+                self.s.gsig[i] = self.range_limited(self.corrected_gradient(acc_S, acc_Bs),
+                                                    self.stress_components(own.sig), sig_lo, sig_hi, r_max)
+            else:
+                self.s.dU[i] = 2.0 / own.rho * acc_U
+                self.s.de[i] = 2.0 / own.rho * acc_e
+                L = 2.0 * self.corrected_gradient(acc_L, acc_B)
+                self.s.theta_dot[i] = L.trace()
+                self.s.kn_next[i] = acc_B.trace() / self.dim
+                if ti.static(self.cfg.artificial_stress > 0.0):
+                    self.s.kf_next[i] = acc_F / ti.max(acc_B.trace(), 1e-30)
+                if ti.static(self.cfg.strength):
+                    self.s.dS[i] = self.deviator_rate(i, L)
+
+    @ti.func
+    def zero_outputs(self, i, gradients: ti.template()):
+        """The rates (or the gradients) of a particle the gather leaves out: zero."""
+        if ti.static(gradients):
+            self.s.gU[i] = ti.Matrix.zero(self.real, self.dim, self.dim)
+            self.s.gsig[i] = ti.Matrix.zero(self.real, self.s.n_S, self.dim)
+        else:
+            self.s.dU[i] = ti.Vector.zero(self.real, self.dim)
+            self.s.de[i] = 0.0
+            self.s.theta_dot[i] = 0.0
             if ti.static(self.cfg.strength):
-                self.s.dS[i] = self.deviator_rate(i, L)
+                self.s.dS[i] = ti.Vector.zero(self.real, self.s.n_S)
 
     @ti.func
     def own_state(self, i):
@@ -429,9 +511,14 @@ class ContactSPH:
         Zt = ti.cast(0.0, self.real)
         if ti.static(self.cfg.strength):
             Zt = self.s.Zt[i]
+        gU = ti.Matrix.zero(self.real, self.dim, self.dim)
+        gsig = ti.Matrix.zero(self.real, self.s.n_S, self.dim)
+        if ti.static(self.second):
+            gU = self.s.gU[i]
+            gsig = self.s.gsig[i]
         return self.own_t(U=self.s.U[i], rho=rho, D=self.s.D[i], Z=rho * self.s.cl[i], Zt=Zt,
                           sig=sig, R=self.artificial_stress(sig), wall=ti.cast(self.s.drive[i] >= 0, self.real),
-                          n=self.clamped_norm(i))
+                          n=self.clamped_norm(i), gU=gU, gsig=gsig)
 
     @ti.func
     def image_separation(self, xi, j, image: ti.template()):
@@ -446,22 +533,96 @@ class ContactSPH:
         return d
 
     @ti.func
-    def image_state(self, j, image: ti.template()):
+    def image_state(self, j, image: ti.template(), d, slopes: ti.template()):
         """Velocity and stress of neighbour j itself or of its mirror image (U_x and the shear
-        stress reversed)."""
+        stress reversed), as :attr:`nb_t`; with ``slopes``, also their changes over the
+        separation d (x_j - x_i) from j's gradients (for an image: j's change over d mirrored,
+        mirrored back), which the second-order contact states take."""
         Uj = self.s.U[j]
         sig_j = self.stress(j)
+        dU = ti.Vector.zero(self.real, self.dim)
+        dsig = ti.Matrix.zero(self.real, self.dim, self.dim)
+        if ti.static(slopes):
+            dj = d
+            if ti.static(image > 0):
+                dj[0] = -dj[0]
+            dU = self.s.gU[j] @ dj
+            dsig = self.stress_matrix(self.s.gsig[j] @ dj)
         if ti.static(image > 0):
             Uj[0] = -Uj[0]
             sig_j[0, 1] = -sig_j[0, 1]
             sig_j[1, 0] = -sig_j[1, 0]
-        return Uj, sig_j
+            dU[0] = -dU[0]
+            dsig[0, 1] = -dsig[0, 1]
+            dsig[1, 0] = -dsig[1, 0]
+        return self.nb_t(U=Uj, sig=sig_j, dU=dU, dsig=dsig)
 
     @ti.func
-    def pair_terms(self, i, j, d, Uj, sig_j, own):
-        """The contributions of neighbour j (separation d = x_j - x_i, velocity Uj, stress sig_j:
-        its own, or its mirror image's) to particle i's sums B, tr(B f^n) (the artificial stress's
-        share of the normalisation), L, dU and de; ``own``: particle i's :meth:`own_state`."""
+    def stress_components(self, sig):
+        """(sigma_xx, sigma_yy, sigma_xy) of an in-plane stress (sigma_xx in 1D): the rows of gsig."""
+        if ti.static(self.dim == 2):
+            return ti.Vector([sig[0, 0], sig[1, 1], sig[0, 1]])
+        else:
+            return ti.Vector([sig[0, 0]])
+
+    @ti.func
+    def stress_matrix(self, comps):
+        """The symmetric in-plane stress of :meth:`stress_components`."""
+        if ti.static(self.dim == 2):
+            return ti.Matrix([[comps[0], comps[2]], [comps[2], comps[1]]])
+        else:
+            return ti.Matrix([[comps[0]]])
+
+    @ti.func
+    def range_limited(self, grad, q, lo, hi, r_max):
+        """The gradient (rows: components of q) scaled, row by row, so that q extrapolated with it
+        over half the neighbourhood's reach, in any direction, stays inside the range [lo, hi] the
+        neighbourhood spans (Barth & Jespersen, AIAA 89-0366 (1989), in the neighbour-range form
+        of meshless Godunov codes; bounded here by |grad| r_max/2, so that a linear field keeps its
+        whole gradient): no new extremum at a shock or at the precursor, where the pair limiter
+        alone keeps the gradient that spans the front."""
+        out = grad
+        for a in ti.static(range(grad.n)):
+            g = ti.Vector([grad[a, b] for b in ti.static(range(self.dim))])
+            reach = 0.5 * g.norm() * r_max
+            room = ti.min(hi[a] - q[a], q[a] - lo[a])
+            scale = ti.cast(1.0, self.real)
+            if reach > room:
+                scale = room / reach
+            for b in ti.static(range(self.dim)):
+                out[a, b] = grad[a, b] * scale
+        return out
+
+    @ti.func
+    def gradient_terms(self, j, d, nb, own):
+        """Neighbour j's contributions to particle i's gradient sums (``own``: i's state): B, the
+        stress's B (without piston contacts: the frozen piston's stress is no sample stress, so
+        the stress gradient next to it is one-sided), sum V_j (U_j - U_i) (x) e |W'| and the
+        same of the stress components; corrected by B^-1 (:meth:`corrected_gradient`) they are
+        the velocity and stress gradients, exact for linear fields."""
+        dB = ti.Matrix.zero(self.real, self.dim, self.dim)
+        dBs = ti.Matrix.zero(self.real, self.dim, self.dim)
+        dL = ti.Matrix.zero(self.real, self.dim, self.dim)
+        dS = ti.Matrix.zero(self.real, self.s.n_S, self.dim)
+        r = d.norm()
+        h = 0.5 * self.cfg.h_factor * (own.D + self.s.D[j])
+        if r < smoothing.SUPPORT * h and r > 0.0:
+            e = d / r
+            w = self.s.mass[j] / self.s.rho[j] * smoothing.cubic_spline_dwdr_abs(r, h, self.dim)
+            dB = (w * r) * e.outer_product(e)
+            dL = w * (nb.U - own.U).outer_product(e)
+            if self.s.drive[j] < 0:
+                dBs = dB
+                dS = w * (self.stress_components(nb.sig) - self.stress_components(own.sig)).outer_product(e)
+        return dB, dBs, dL, dS
+
+    @ti.func
+    def pair_terms(self, i, j, d, nb, own):
+        """The contributions of neighbour j (separation d = x_j - x_i; ``nb``: its velocity and
+        stress, its own or its mirror image's, :meth:`image_state`) to particle i's sums B,
+        tr(B f^n) (the artificial stress's share of the normalisation), L, dU and de; ``own``:
+        particle i's :meth:`own_state`."""
+        Uj, sig_j = nb.U, nb.sig
         Ui, Di, Zi, Zti = own.U, own.D, own.Z, own.Zt
         sig_i, R_i, wall_i, ni = own.sig, own.R, own.wall, own.n
         dB = ti.Matrix.zero(self.real, self.dim, self.dim)
@@ -481,8 +642,24 @@ class ContactSPH:
             s_wall = ti.cast(0.0, self.real)
             if ti.static(self.traction_drive):
                 s_wall = -self.drive_col_P[ti.max(self.s.drive[i], self.s.drive[j], 0)]
-            un, sn = riemann.contact_state_wall(Ui.dot(e), Uj.dot(e), e.dot(sig_i @ e), e.dot(sig_j @ e), Zi, Zj,
-                                                wall_i, wall_j, self.traction_drive, s_wall)
+            # the two sides' normal velocity and traction at the contact (and below, tangential):
+            # the particles' own, or extrapolated to the contact (second order, not at a piston)
+            un_i, un_j = Ui.dot(e), Uj.dot(e)
+            sn_i, sn_j = e.dot(sig_i @ e), e.dot(sig_j @ e)
+            dU_i = ti.Vector.zero(self.real, self.dim)
+            dsig_i = ti.Matrix.zero(self.real, self.dim, self.dim)
+            second = False
+            if ti.static(self.second):
+                # first order at a piston and across a shock: a pair closing faster than SHOCK_JUMP of
+                # the longitudinal speed (module docstring)
+                closing = un_i - un_j
+                second = wall_i + wall_j < 0.5 and closing < SHOCK_JUMP * 0.5 * (Zi / own.rho + Zj / self.s.rho[j])
+                if second:
+                    dU_i = own.gU @ d
+                    dsig_i = self.stress_matrix(own.gsig @ d)
+                    sn_i, sn_j = riemann.characteristic_states(un_i, un_j, sn_i, sn_j, Zi, Zj, e.dot(dU_i), e.dot(nb.dU),
+                                                               e.dot(dsig_i @ e), e.dot(nb.dsig @ e))
+            un, sn = riemann.contact_state_wall(un_i, un_j, sn_i, sn_j, Zi, Zj, wall_i, wall_j, self.traction_drive, s_wall)
             # a contact cannot pull harder than the weaker side's pressure floor allows
             # (cavitation, spall; no floor for materials without one)
             sn = ti.min(sn, -ti.max(self.mat_pmin[self.s.mat[i]], self.mat_pmin[self.s.mat[j]]))
@@ -508,7 +685,13 @@ class ContactSPH:
                     Ztj = self.s.Zt[j]
                     slip = Zti * Ztj == 0.0
                     if Zti + Ztj > 0.0:
-                        ut, st = riemann.contact_state_wall(ut_i, ut_j, tv.dot(sig_i @ e), tv.dot(sig_j @ e), Zti, Ztj,
+                        st_i, st_j = tv.dot(sig_i @ e), tv.dot(sig_j @ e)
+                        if ti.static(self.second):
+                            if second:
+                                st_i, st_j = riemann.characteristic_states(ut_i, ut_j, st_i, st_j, Zti, Ztj, tv.dot(dU_i),
+                                                                           tv.dot(nb.dU), tv.dot(dsig_i @ e),
+                                                                           tv.dot(nb.dsig @ e))
+                        ut, st = riemann.contact_state_wall(ut_i, ut_j, st_i, st_j, Zti, Ztj,
                                                             wall_i, wall_j, self.traction_drive, 0.0, False)
                 U_star += ut * tv
                 T_star += st * tv
@@ -714,7 +897,9 @@ class ContactSPH:
         rates of every particle (those at rest left out when ``skip_at_rest``)."""
         self._apply_drive(t_ns)
         self._measure_motion()
-        self._rates(int(skip_at_rest))
+        if self.second:
+            self._gather(int(skip_at_rest), True)
+        self._gather(int(skip_at_rest), False)
 
     def measure_motion(self) -> None:
         """The fastest motion of the current state (the energy floor's scale), as a rates

@@ -17,14 +17,17 @@ DEVIATOR_NAMES = {1: ("S_xx",), 2: ("S_xx", "S_yy", "S_xy")}
 class ParticleState:
     """Fields of n particles. ``strength`` adds the deviator S, its rate and the shear modulus;
     ``artificial_stress`` the artificial stress's share kf of the kernel normalisation (and its
-    next value); ``spall`` the failure flag."""
+    next value); ``spall`` the failure flag; ``gradients`` the velocity gradient gU (gU_ab =
+    dU_a/dx_b) and the stress gradient gsig (rows: the stress components sigma_xx, sigma_yy,
+    sigma_xy in 2D, sigma_xx in 1D; columns: d/dx_b) of the second-order contact states."""
 
     def __init__(self, n: int, dim: int, real, strength: bool, artificial_stress: bool = False,
-                 spall: bool = False):
+                 spall: bool = False, gradients: bool = False):
         if dim not in (1, 2):
             raise ValueError(f"dim={dim!r} is not allowed; tishock runs in 1 or 2 dimensions")
         self.n, self.dim, self.real, self.strength = int(n), dim, real, bool(strength)
         self.artificial_stress, self.spall = bool(artificial_stress), bool(spall)
+        self.gradients = bool(gradients)
         self.n_S = len(DEVIATOR_NAMES[dim])
         vec = ti.types.vector(dim, real)
         svec = ti.types.vector(self.n_S, real)
@@ -47,6 +50,10 @@ class ParticleState:
         if self.spall:
             self.failed = ti.field(ti.i32)
             names += ["failed"]
+        if self.gradients:
+            self.gU = ti.Matrix.field(dim, dim, real)
+            self.gsig = ti.Matrix.field(self.n_S, dim, real)  # as many stress components as deviator ones
+            names += ["gU", "gsig"]
         for name in names:
             fb.dense(ti.i, self.n).place(getattr(self, name))
         self._tree = fb.finalize()

@@ -93,6 +93,7 @@ class DiamondScene:
     continuity: str = "average"  # the velocity of the volume change and work (tishock.kernels.sph)
     artificial_stress: float = 0.1  # eps of the artificial stress against the tensile instability (0: off)
     integrator: str = "midpoint"  # "midpoint" (one rates evaluation per step) or "heun" (two; tishock.kernels.sph)
+    reconstruction: str = "first"  # the contact states: the particles' own ("first") or extrapolated ("second")
     spall: bool = False  # the sample fails where its largest principal tension exceeds spall_GPa (docs/tension.md)
     spall_GPa: float | None = None  # default: the material's (diamond 16.5 GPa, Abrosimov et al. 2014)
     n_piston_rows: int = 10
@@ -111,7 +112,8 @@ class DiamondScene:
         self._check_fields()
         for name, value in self._resolved().items():
             object.__setattr__(self, name, value)
-        self.solver_options()  # validates the CFL number, h_factor, continuity, artificial stress, integrator
+        self.solver_options()  # validates the CFL number, h_factor, continuity, artificial stress, integrator,
+        # reconstruction
         if self.material is not None:
             self.build_material()  # validates the user's material before any particle is built
 
@@ -211,7 +213,8 @@ class DiamondScene:
 
     def solver_options(self) -> SolverOptions:
         return SolverOptions(cfl=self.cfl, h_factor=self.h_factor, continuity=self.continuity,
-                             artificial_stress=self.artificial_stress, integrator=self.integrator)
+                             artificial_stress=self.artificial_stress, integrator=self.integrator,
+                             reconstruction=self.reconstruction)
 
     def profile_table(self) -> ablator.ProfileTable:
         return io.load_profiles(self.profiles or ablator.SHIPPED_TABLE)

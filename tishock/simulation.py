@@ -37,6 +37,7 @@ class SolverOptions:
     skip_at_rest: bool = True  # no rates for particles the first wave has not reached (to 1e-12)
     artificial_stress: float = 0.0  # eps of the artificial stress against the tensile instability (0: none)
     integrator: str = "midpoint"  # "midpoint" (one rates evaluation per step) or "heun" (two)
+    reconstruction: str = "first"  # the contact states: the particles' own ("first") or extrapolated ("second")
 
     #: the largest CFL number accepted by each integrator: the measured stability limits (docs/
     #: extremes.md: Heun ~0.9 in 2D, ~1.0 in 1D; midpoint ~0.42 in 2D, ~0.52 in 1D) over 1.4-1.5
@@ -54,6 +55,11 @@ class SolverOptions:
             raise ValueError(f"h_factor={self.h_factor!r} is not allowed; it must lie in [0.8, 2.5]")
         if not (0.0 <= self.artificial_stress <= 1.0):
             raise ValueError(f"artificial_stress={self.artificial_stress!r} is not allowed; it must lie in [0, 1]")
+        from tishock.kernels import sph
+
+        if self.reconstruction not in sph.RECONSTRUCTIONS:
+            raise ValueError(f"reconstruction={self.reconstruction!r} is not allowed; choose one of "
+                             f"{', '.join(sph.RECONSTRUCTIONS)}")
 
 
 @dataclass(frozen=True)
@@ -186,13 +192,14 @@ class Simulation:
                                    periodic_x=self.periodic_x, mirror_x=self.mirror_x,
                                    continuity=options.continuity, drive_mode=drive.mode,
                                    artificial_stress=options.artificial_stress,
-                                   spall=any(m.spall_GPa is not None for m in self.materials))
+                                   spall=any(m.spall_GPa is not None for m in self.materials),
+                                   reconstruction=options.reconstruction)
         eos_params = _pad_rows([m.eos.params() for m in self.materials])
         str_params = np.array([m.strength.params() if m.has_strength else (0.0, 0.0, 0.0, 0.0)
                                for m in self.materials])
         limits = np.array([m.tension_limits() for m in self.materials])  # P floor, c^2 floor, spall
         self.state = ParticleState(self.n, self.dim, self.rt.real, self.strength, options.artificial_stress > 0,
-                                   self.config.spall)
+                                   self.config.spall, gradients=options.reconstruction == "second")
         arrays = dict(x=p.x, U=p.U, rho=p.rho, e=p.e, mass=p.mass, mat=p.mat, drive=p.drive, kn=np.ones(self.n))
         if self.strength:
             arrays["S"] = np.zeros((self.n, self.state.n_S))

@@ -53,7 +53,8 @@ def _material_name(text: str) -> str:
 FLAGS = {"intensity_W_cm2": "--intensity", "D_um": "--D-um", "t_end_ns": "--t-end-ns", "Y_GPa": "--Y-GPa",
          "width_um": "--width-um", "depth_um": "--depth-um", "length_um": "--length-um",
          "extrapolate": "--extrapolate", "out": "--out", "artificial_stress": "--artificial-stress",
-         "spall_GPa": "--spall-GPa", "spall": "--spall", "integrator": "--integrator"}
+         "spall_GPa": "--spall-GPa", "spall": "--spall", "integrator": "--integrator",
+         "reconstruction": "--reconstruction"}
 
 
 def _in_flags(err: ValueError, options) -> ValueError:
@@ -179,6 +180,9 @@ def build_parser() -> argparse.ArgumentParser:
         dia.add_argument("--integrator", choices=["heun", "midpoint"], default=None,
                          help="time integrator: heun (two rates evaluations per step) or midpoint (one); "
                               "default the scene's (docs/tradeoffs.md)")
+        dia.add_argument("--reconstruction", choices=["first", "second"], default=None,
+                         help="contact states: the particles' own (first order) or extrapolated to the contact with "
+                              "limited gradients (second); default the scene's (docs/tradeoffs.md)")
         dia.add_argument("--spall", action="store_true",
                          help="the sample fails in tension (spall; off by default, docs/tension.md)")
         dia.add_argument("--spall-GPa", type=_positive_float, default=None,
@@ -274,8 +278,9 @@ def diamond_scene(args):
                        Y_GPa=args.Y_GPa, eos=args.eos, profiles=args.profiles, extrapolate=args.extrapolate,
                        interpolation=args.interpolation, artificial_stress=args.artificial_stress,
                        spall=args.spall or args.spall_GPa is not None, spall_GPa=args.spall_GPa, **extra)
-        if args.integrator is not None:
-            options["integrator"] = args.integrator
+        for name in ("integrator", "reconstruction"):
+            if getattr(args, name) is not None:
+                options[name] = getattr(args, name)
     try:
         scene = dataclasses.replace(base, **options) if base is not None else DiamondScene(**options)
         scene.check_intensity(scene.profile_table())
