@@ -1,6 +1,7 @@
 """Issue 8 (part): work a scene does not need is skipped without changing its results."""
 
 import numpy as np
+import pytest
 
 from tishock.scenarios import diamond, sod
 
@@ -42,10 +43,12 @@ def _common(full: dict, keep: np.ndarray) -> dict:
     return {k: v[keep] for k, v in full.items()}
 
 
-def test_half_slab_equals_the_full_periodic_slab(f64):
+@pytest.mark.parametrize("reconstruction", ["first", "second"])
+def test_half_slab_equals_the_full_periodic_slab(f64, reconstruction):
     """The spot is symmetric: the half slab x in [0, W/2] between two symmetry planes gives the
-    full periodic slab's particles in that half (same lattice) to round-off."""
-    kw = dict(dim=2, D_um=3.0, depth_um=120.0, t_end_ns=5.0, trim=False)
+    full periodic slab's particles in that half (same lattice) to round-off (in second order the
+    mirror images carry their gradients mirrored)."""
+    kw = dict(dim=2, D_um=3.0, depth_um=120.0, t_end_ns=5.0, trim=False, reconstruction=reconstruction)
     half = diamond.setup(half_slab=True, **kw)
     full = diamond.setup(half_slab=False, **kw)
     assert half.n_drive == full.n_drive // 2 and half.n == full.n // 2

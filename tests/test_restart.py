@@ -16,24 +16,26 @@ from tishock.simulation import SolverOptions
 from conftest import use_runtime
 
 
-def scene(integrator: str = "midpoint"):
+def scene(integrator: str = "midpoint", reconstruction: str = "first"):
     return piston.setup("diamond", u_p_kms=3.0, length_um=10.0, D_um=0.1, dim=2, width_um=1.6,
-                        options=SolverOptions(integrator=integrator))
+                        options=SolverOptions(integrator=integrator, reconstruction=reconstruction))
 
 
-@pytest.mark.parametrize("integrator", ["midpoint", "heun"])
+@pytest.mark.parametrize("integrator, reconstruction", [("midpoint", "first"), ("heun", "first"),
+                                                        ("midpoint", "second")])
 @pytest.mark.parametrize("precision", ["f64", "f32"])
-def test_restart_is_bit_for_bit(precision, integrator):
+def test_restart_is_bit_for_bit(precision, integrator, reconstruction):
     """N steps equal N/2 steps, checkpoint, a fresh simulation restored from it, N/2 more (the
-    midpoint integrator's checkpoint carries the last rates, its next predictor's)."""
+    midpoint integrator's checkpoint carries the last rates, its next predictor's; the
+    second-order gradients are computed anew at every evaluation)."""
     use_runtime(precision)
-    a = scene(integrator)
+    a = scene(integrator, reconstruction)
     for _ in range(40):
         a.step()
-    b = scene(integrator)
+    b = scene(integrator, reconstruction)
     for _ in range(20):
         b.step()
-    c = scene(integrator)
+    c = scene(integrator, reconstruction)
     c.restore(b.checkpoint())
     for _ in range(20):
         c.step()

@@ -11,7 +11,7 @@ from tishock.kernels import strength as st
 from tishock.materials import Strength
 from tishock.particles import ParticleSet
 from tishock.scenarios import piston
-from tishock.simulation import Simulation
+from tishock.simulation import Simulation, SolverOptions
 
 from helpers import run_two_wave
 
@@ -104,13 +104,25 @@ CASES = {
 }
 
 
-@pytest.mark.parametrize("case", sorted(CASES))
-def test_two_waves_against_the_exact_elastic_plastic_solution(f64, case):
+SCHEMES = [(case, "first") for case in sorted(CASES)] + [
+    # second order (issue 15), measured: aluminium at most 0.11 % (P2 +0.109 %, V2 -0.107 %; u1
+    # +0.07 % where first order is 1.8 % off); diamond's precursor ends above the HEL, u1 +0.26 %,
+    # P1 +0.60 %, V1 -0.23 % (its sharper front loads past the yield point before it settles), far
+    # outside the 0.05 % first order meets
+    ("aluminium", "second"),
+    pytest.param("diamond", "second", marks=pytest.mark.xfail(
+        strict=True, reason="second order: diamond's precursor 0.26 % above the HEL in u, 0.6 % in P (issue 15)")),
+]
+
+
+@pytest.mark.parametrize("case, reconstruction", SCHEMES)
+def test_two_waves_against_the_exact_elastic_plastic_solution(f64, case, reconstruction):
     name, u_p, length, D, t_end, tol = CASES[case]
     mat = M.get(name)
     ex = exact.elastic_plastic_piston(mat, u_p)
     assert ex.precursor is not None and ex.plastic is not None
-    sim = piston.setup(mat, u_p_kms=u_p, length_um=length, D_um=D, strength="material")
+    sim = piston.setup(mat, u_p_kms=u_p, length_um=length, D_um=D, strength="material",
+                       options=SolverOptions(reconstruction=reconstruction))
     run = run_two_wave(sim, u_p, ex.precursor.u_kms, t_end)
     got = {"V1": run.V_elastic_kms, "u1": run.precursor["u_kms"], "rho1": run.precursor["rho_gcc"],
            "P1": run.precursor["P_GPa"], "V2": run.V_plastic_kms, "u2": run.plastic["u_kms"],

@@ -18,16 +18,19 @@ def test_quick_trade_study_writes_the_doc(tmp_path):
     assert tradeoffs.main(["--quick", "--out", str(tmp_path / "study"), "--doc", str(doc), "--workers", "2"]) == 0
     text = doc.read_text()
     rows = [ln for ln in text.splitlines() if ln.startswith("| 1 |")]
-    assert len(rows) == 5
+    assert len(rows) == 7
     assert (tmp_path / "tradeoffs.png").stat().st_size > 10_000
     assert "## Presets" in text and "**quick**" in text and "**paper**" in text
     records = tradeoffs.run_study(tradeoffs.study(quick=True), tmp_path / "study", workers=2, resume=True,
                                   log=lambda *a: None)  # resumed: every run is found finished
     by = {(r["axis"], r["D_um"], r["precision"], r["cfl"]): r for r in records}
     ref = by[("D", 0.5, "f64", 0.3)]
-    # one reference, the finest run; the others are measured against it: the D = 1 run's errors
-    # recomputed here from the two summaries (the same arithmetic on the same numbers: exact)
-    assert [r for r in records if r["reference"]] == [ref] and ref["D_um"] == min(r["D_um"] for r in records)
+    # one reference per contact-state order, its finest run; the others are measured against it: the
+    # D = 1 run's errors recomputed here from the two summaries (the same arithmetic on the same
+    # numbers: exact)
+    ref2 = by[("second order", 0.5, "f64", 0.3)]
+    assert [r for r in records if r["reference"]] == [ref, ref2] and ref["D_um"] == min(r["D_um"] for r in records)
+    assert by[("second order", 1.0, "f64", 0.3)]["state_pct"] > 0
     coarse = by[("D", 1.0, "f64", 0.3)]
     a, b = waves_by_time(coarse["summary"]), waves_by_time(ref["summary"])
     common = [k for k in a if k in b]

@@ -3,9 +3,10 @@
     tishock tradeoffs [--out runs/tradeoffs] [--doc docs/tradeoffs.md] [--workers 2] [--quick]
 
 Runs the 1D column and the 2D slab (6e12 W/cm^2, the paper's strength) over particle size D,
-precision (f64/f32), CFL number, time integrator, kernel support (h_factor) and the continuity form, through
-``tishock sweep`` (each axis one sweep, each run its own process, one CPU thread per run), and
-measures every run against the finest run of its dimension:
+precision (f64/f32), CFL number, time integrator, kernel support (h_factor), the continuity form and
+the contact states' order (first/second), through ``tishock sweep`` (each axis one sweep, each run its
+own process, one CPU thread per run), and measures every run against the finest run of its dimension
+and order (a second-order run against the finest second-order run: each scheme against its own limit):
 
 - fronts: the largest distance between the run's and the finest run's elastic and plastic
   fronts at 5, 8 and 10 ns (um);
@@ -59,7 +60,8 @@ def study(quick: bool) -> list[Axis]:
     if quick:
         t = dict(t_end_ns=6.0, length_um=120.0)
         return [Axis("D", 1, t, {"D_um": [0.5, 1.0, 2.0]}), Axis("f32", 1, dict(t, D_um=1.0), {"cfl": [0.3]}, "f32"),
-                Axis("CFL", 1, dict(t, D_um=1.0, integrator="heun"), {"cfl": [0.6]})]
+                Axis("CFL", 1, dict(t, D_um=1.0, integrator="heun"), {"cfl": [0.6]}),
+                Axis("second order", 1, dict(t, reconstruction="second"), {"D_um": [0.5, 1.0]})]
     d1, d2 = dict(D_um=0.1), dict(D_um=1.5)
     return [
         Axis("D", 1, {}, {"D_um": [0.05, 0.1, 0.25, 0.5, 1.0]}),
@@ -69,10 +71,12 @@ def study(quick: bool) -> list[Axis]:
         Axis("CFL", 1, dict(d1, integrator="heun"), {"cfl": [0.15, 0.6]}),
         Axis("kernel support", 1, d1, {"h_factor": [1.0, 1.5]}),
         Axis("continuity", 1, d1, {"continuity": ["contact"]}),
-        Axis("D", 2, {}, {"D_um": [1.0, 1.5, 2.0, 3.0]}),
+        Axis("second order", 1, {"reconstruction": "second"}, {"D_um": [0.05, 0.1, 0.25, 0.5]}),
+        Axis("D", 2, {}, {"D_um": [0.5, 1.0, 1.5, 2.0, 3.0]}),
         Axis("precision f32", 2, {}, {"D_um": [1.5, 2.0]}, "f32"),
         Axis("integrator", 2, d2, {"integrator": ["heun"]}),
         Axis("CFL", 2, dict(d2, integrator="heun"), {"cfl": [0.6]}),
+        Axis("second order", 2, {"reconstruction": "second"}, {"D_um": [0.5, 1.0, 2.0]}),
     ]
 
 
@@ -128,12 +132,13 @@ def run_study(axes: list[Axis], out: Path, workers: int | None, resume: bool, lo
             scene = DiamondScene.from_toml(run_dir / "scene.toml")
             records.append({"axis": axis.label, "dim": axis.dim, "precision": axis.precision,
                             "D_um": scene.D_um, "cfl": scene.cfl, "integrator": scene.integrator,
-                            "h_factor": scene.h_factor,
+                            "h_factor": scene.h_factor, "reconstruction": scene.reconstruction,
                             "continuity": scene.continuity, "particles": row["particles"], "steps": row["steps"],
                             "wall_s": row["wall_s"], "summary": json.loads((run_dir / "summary.json").read_text())})
-    for dim in sorted({r["dim"] for r in records}):
-        ref = next(r for r in records if r["dim"] == dim)  # the first run of the dimension's first axis
-        for r in (r for r in records if r["dim"] == dim):
+    for group in sorted({(r["dim"], r["reconstruction"]) for r in records}):
+        members = [r for r in records if (r["dim"], r["reconstruction"]) == group]
+        ref = min(members, key=lambda r: r["D_um"])  # the finest (the first such) of the dimension and order
+        for r in members:
             r.update(errors(r["summary"], ref["summary"]), table1_pct=table1_error_pct(r["summary"]),
                      reference=r is ref)
     return records
@@ -144,7 +149,8 @@ def _fmt(v, spec: str) -> str:
 
 
 def markdown_table(records: list[dict]) -> str:
-    head = ("| dim | axis | D um | prec | CFL | integrator | h/D | continuity | particles | steps | wall s | fronts um "
+    head = ("| dim | axis | D um | prec | CFL | integrator | h/D | continuity | order | particles | steps | wall s "
+            "| fronts um "
             "| speeds % | states % | vanish ns | vs Table 1 % |")
     lines = [head, "|" + "|".join("---" for _ in range(head.count("|") - 1)) + "|"]
     for r in records:
@@ -152,7 +158,7 @@ def markdown_table(records: list[dict]) -> str:
         miss = f" (no {', '.join(r['missing_waves'])})" if r["missing_waves"] else ""
         lines.append(f"| {r['dim']} | {name} | {r['D_um']:g} | {r['precision']} | {r['cfl']:g} | {r['integrator']} "
                      f"| {r['h_factor']:g} "
-                     f"| {r['continuity']} | {r['particles']} | {r['steps']} | {r['wall_s']:.1f} "
+                     f"| {r['continuity']} | {r['reconstruction']} | {r['particles']} | {r['steps']} | {r['wall_s']:.1f} "
                      f"| {_fmt(r['front_um'], '.2f')} | {_fmt(r['speed_pct'], '.2f')} "
                      f"| {_fmt(r['state_pct'], '.2f')}{miss} | {_fmt(r['vanish_ns'], '.2f')} "
                      f"| {_fmt(r['table1_pct'], '.1f')} |")
@@ -174,7 +180,8 @@ def plot(records: list[dict], path: Path) -> Path:
             err = max(r["state_pct"] or 0.0, 1e-3)
             ax.loglog(r["wall_s"], err, "o", color="tab:blue" if r["precision"] == "f64" else "tab:orange")
             ax.annotate(f"{r['axis']}: D {r['D_um']:g}, CFL {r['cfl']:g} {r['integrator']}, h {r['h_factor']:g}"
-                        f"{', ' + r['continuity'] if r['continuity'] != defaults.continuity else ''}, "
+                        f"{', ' + r['continuity'] if r['continuity'] != defaults.continuity else ''}"
+                        f"{', ' + r['reconstruction'] if r['reconstruction'] != defaults.reconstruction else ''}, "
                         f"{r['precision']}",
                         (r["wall_s"], err), fontsize=6, xytext=(3, 3), textcoords="offset points")
         ax.set_xlabel("wall time of the step loop (s, 1 thread)")
@@ -196,7 +203,7 @@ def presets_section(records: list[dict]) -> str:
             match = [r for r in records if r["dim"] == dim and r["D_um"] == opts["D_um"]
                      and r["precision"] == opts["precision"] and r["cfl"] == opts.get("cfl", defaults.cfl)
                      and r["h_factor"] == defaults.h_factor and r["continuity"] == defaults.continuity
-                     and r["integrator"] == defaults.integrator]
+                     and r["integrator"] == defaults.integrator and r["reconstruction"] == defaults.reconstruction]
             what = f"{dim}D: D = {opts['D_um']:g} um, {opts['precision']}, CFL {opts.get('cfl', defaults.cfl):g}"
             if match and match[0]["reference"]:
                 r = match[0]
@@ -218,7 +225,8 @@ def write_doc(records: list[dict], doc: Path, picture: Path) -> Path:
     text = ["# Speed against accuracy", "",
             "Written by `tishock tradeoffs` (see its docstring for what each column measures). The diamond "
             "scenes at 6e12 W/cm^2 (Y = 70 GPa, Poisson 0.15), each run against the finest run of its "
-            "dimension (marked reference). Wall time: the step loop on one CPU thread of this 2-core machine, "
+            "dimension and contact-state order (marked reference: a second-order run is measured against the "
+            "finest second-order run). Wall time: the step loop on one CPU thread of this 2-core machine, "
             "two runs at a time. 'states' is the largest relative error of u and P of both waves at 3-10 ns; "
             "'fronts' the largest front-position difference at 5-10 ns; 'vs Table 1' the largest difference "
             "of u, rho, P from the paper's SPH (which is not an exact answer). Each wall time is one "
@@ -227,9 +235,10 @@ def write_doc(records: list[dict], doc: Path, picture: Path) -> Path:
             "side.", "",
             markdown_table(records), "", f"![wall time against state error]({picture.name})", "",
             "(The picture is written next to this file by `tishock tradeoffs`; it is not kept in the repository.)", "",
-            "Reconstruction order: tishock's contact solver is first order (the Riemann problem takes the "
-            "particles' own states); a second-order (MUSCL-type) reconstruction is not built, so that axis "
-            "of the study is absent.", "", presets_section(records)]
+            "Contact-state order: 'first' takes the particles' own states into the contact Riemann problem; "
+            "'second' (reconstruction = second) extrapolates each side's characteristic to the contact with "
+            "limited gradients, and stays first order at pistons and across captured shocks "
+            "(tishock.kernels.sph).", "", presets_section(records)]
     io.atomic_write_bytes(doc, "\n".join(text).encode())
     return doc
 
