@@ -115,3 +115,19 @@ def test_second_order_costs_two_gradients_per_particle(f64):
         kw = dict(u_p_kms=1.0, length_um=5.0, D_um=0.1, strength=None, dim=dim)
         first, second = piston.setup("diamond", **kw), piston.setup("diamond", options=SECOND, **kw)
         assert second.state.bytes_per_particle() - first.state.bytes_per_particle() == extra
+
+
+def test_report_says_what_the_run_s_resolution_gets_wrong():
+    """tishock report reads the trade study's table (tishock/data/tradeoffs.csv): for a run's
+    dimension, order and D (or the nearest measured D) it quotes the measured errors."""
+    from tishock import report
+
+    rows = report.measured_tradeoffs()
+    row = next(r for r in rows if r["dim"] == 2 and r["reconstruction"] == "first" and r["D_um"] == 2.0
+               and r["axis"] == "D")
+    note = report.resolution_note({"scene": "diamond_2d", "dim": 2, "reconstruction": "first", "D_um": 2.0})
+    assert "this D" in note and f"states {row['state_pct']:.3g} %" in note and f"Table 1 {row['table1_pct']:.3g} %" in note
+    near = report.resolution_note({"scene": "diamond_1d", "dim": 1, "reconstruction": "second", "D_um": 0.3})
+    assert "the nearest measured D, 0.25 um" in near and "second-order" in near
+    ref = report.resolution_note({"scene": "diamond_1d", "D_um": 0.05})  # an older summary: first order, 1D
+    assert "finest first-order run (nothing finer" in ref

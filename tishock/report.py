@@ -56,6 +56,50 @@ def compare(summary: dict) -> list[dict]:
     return rows
 
 
+def measured_tradeoffs() -> list[dict]:
+    """The trade study's rows (tishock/data/tradeoffs.csv, written by ``tishock tradeoffs``); [] if absent."""
+    path = DATA / "tradeoffs.csv"
+    if not path.exists():
+        return []
+    rows = _rows(path)
+    for r in rows:
+        for k, v in r.items():
+            if k not in ("axis", "precision", "integrator", "continuity", "reconstruction", "reference"):
+                r[k] = None if v == "" else float(v)
+    return rows
+
+
+def resolution_note(summary: dict) -> str | None:
+    """What the trade study measured a run of this dimension, contact-state order and D (the
+    nearest measured D, on a log scale) to get wrong: against the finest run of the same order and
+    against Table 1 (at 6e12 W/cm^2, the scene's other options at their defaults)."""
+    from tishock.scenarios.diamond import DiamondScene
+
+    dim = summary.get("dim", 2 if str(summary.get("scene", "")).endswith("2d") else 1)
+    order = summary.get("reconstruction", "first")
+    d = DiamondScene()
+    rows = [r for r in measured_tradeoffs() if int(r["dim"]) == dim and r["reconstruction"] == order
+            and r["precision"] == "f64" and r["cfl"] == d.cfl and r["integrator"] == d.integrator
+            and r["h_factor"] == d.h_factor and r["continuity"] == d.continuity]
+    if not rows or not summary.get("D_um"):
+        return None
+    import math
+
+    r = min(rows, key=lambda r: abs(math.log(r["D_um"] / summary["D_um"])))
+
+    def g(v, unit):
+        return "-" if v is None else f"{v:.3g} {unit}"
+
+    which = "this D" if math.isclose(r["D_um"], summary["D_um"]) else f"the nearest measured D, {r['D_um']:g} um"
+    if r["reference"] == "True":
+        against = f"it is the study's finest {order}-order run (nothing finer to measure it against)"
+    else:
+        against = (f"against the finest {order}-order run (D = {r['reference_D_um']:g} um): fronts {g(r['front_um'], 'um')}, "
+                   f"wave speeds {g(r['speed_pct'], '%')}, states {g(r['state_pct'], '%')}")
+    return (f"What this resolution gets wrong (docs/tradeoffs.md, {dim}D, {order}-order contact states, {which}, "
+            f"at 6e12 W/cm^2): {against}; against Table 1 {g(r['table1_pct'], '%')}.")
+
+
 def format_report(summary: dict) -> str:
     exp = experiment()
     lines = [f"tishock run: {summary['scene']}, I0 = {summary['intensity_W_cm2']:.3g} W/cm^2, D = {summary['D_um']} um, "
@@ -66,6 +110,9 @@ def format_report(summary: dict) -> str:
             return f"{'-':>9}" if v is None else fmt.format(v)
         d = "       -" if r["rel_diff"] is None else f"{100 * r['rel_diff']:+7.1f}%"
         lines.append(f"{r['t_ns']:5.1f} {r['wave']:>8} {r['quantity']:>8} {f(r['run'])} {f(r['paper'])} {d}")
+    note = resolution_note(summary)
+    if note:
+        lines += ["", note]
     ve, err = exp[("elastic", "speed")]
     lines += ["", "Measured wave speeds (experiment):",
               f"  elastic {ve} +- {err} km/s; run: {summary['speeds']['elastic_kms'] and round(summary['speeds']['elastic_kms'], 2)}"]

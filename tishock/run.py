@@ -425,7 +425,8 @@ def summarize(scene, sim, t, y_el, y_pl, states) -> dict:
     note = None if entered else no_wave_note(sim)
     return {
         "note": note,
-        "scene": sim.name, "intensity_W_cm2": scene.intensity_W_cm2, "D_um": scene.D_um,
+        "scene": sim.name, "dim": sim.dim, "reconstruction": sim.options.reconstruction,
+        "intensity_W_cm2": scene.intensity_W_cm2, "D_um": scene.D_um,
         "Y_GPa": sim.materials[0].strength.Y_GPa if sim.materials[0].has_strength else 0.0,
         "eos": sim.materials[0].eos.kind, "material": sim.materials[0].name, "t_end_ns": sim.t_ns,
         "speeds": {"elastic_kms": elastic_speed,

@@ -10,13 +10,16 @@ against N (a least-squares slope of log time per step against log N; 1 is linear
 diamond scenes and the spall check, tishock.kernels.tension); ``--tension off`` without them.
 ``--integrator`` picks the time integrator (default the scenes'; both: ``--integrator midpoint
 --integrator heun``). A step advances the whole state by one time step (Heun evaluates the rates
-twice in it, midpoint once). The variants of one particle count are measured one after the
-other, so that a comparison between them sees the same machine load.
+twice in it, midpoint once). ``--reconstruction`` picks the contact states' order (default the
+scenes'; second order adds a gradient gather to each rates evaluation). The variants of one
+particle count are measured one after the other, so that a comparison between them sees the same
+machine load.
 """
 
 from __future__ import annotations
 
 import argparse
+import itertools
 import json
 import statistics
 import sys
@@ -30,12 +33,13 @@ WIDTH_CELLS = 200  # slab width in particles (periodic along x)
 
 TENSION = ("on", "off")
 INTEGRATORS = ("midpoint", "heun")
+RECONSTRUCTIONS = ("first", "second")
 
 
 def bench_case(n: int, precision: str, threads: int | None, arch: str = "cpu", steps: int = 8,
-               tension: str = "on", integrator: str | None = None) -> dict:
+               tension: str = "on", integrator: str | None = None, reconstruction: str | None = None) -> dict:
     """One measurement: returns a row with n, precision, threads, arch, tension, integrator,
-    particle_steps_per_s, ..."""
+    reconstruction, particle_steps_per_s, ..."""
     import dataclasses
 
     from tishock import runtime
@@ -47,8 +51,8 @@ def bench_case(n: int, precision: str, threads: int | None, arch: str = "cpu", s
     t0 = time.perf_counter()
     on = tension == "on"
     scene = diamond.DiamondScene(spall=on, artificial_stress=diamond.DiamondScene().artificial_stress if on else 0.0)
-    if integrator is not None:
-        scene = dataclasses.replace(scene, integrator=integrator)
+    chosen = {k: v for k, v in (("integrator", integrator), ("reconstruction", reconstruction)) if v is not None}
+    scene = dataclasses.replace(scene, **chosen)
     sim = piston.setup(scene.build_material(), u_p_kms=3.0, length_um=rows * D, D_um=D, dim=2, width_um=WIDTH_CELLS * D,
                        options=scene.solver_options())
     sim.skip_at_rest = False  # every particle does the whole step (the wave has just entered the slab)
@@ -63,7 +67,7 @@ def bench_case(n: int, precision: str, threads: int | None, arch: str = "cpu", s
     per_step = statistics.median(times)
     grid_bytes = 4 * (2 * sim.n + 3 * sim.grid.capacity)
     row = {"n": sim.n, "precision": precision, "threads": rt.threads, "arch": rt.arch, "tension": tension,
-           "integrator": scene.integrator, "particle_steps_per_s": sim.n / per_step, "step_s_median": per_step,
+           "integrator": scene.integrator, "reconstruction": scene.reconstruction, "particle_steps_per_s": sim.n / per_step, "step_s_median": per_step,
            "step_s_min": min(times), "compile_s": compile_s,
            "bytes_per_particle": sim.state.bytes_per_particle() + grid_bytes / sim.n}
     sim.close()
@@ -79,22 +83,24 @@ def cost_exponent(rows: list[dict]) -> float | None:
     return float(np.polyfit(n, t, 1)[0])
 
 
-def run(sizes, precisions, threads_list, arch: str, tensions=("on",), integrators=(None,)) -> list[dict]:
-    """Every variant (tension x integrator) at every size, precision and thread count; the cost
-    exponent of each variant over the sizes."""
+def run(sizes, precisions, threads_list, arch: str, tensions=("on",), integrators=(None,),
+        reconstructions=(None,)) -> list[dict]:
+    """Every variant (tension x integrator x reconstruction) at every size, precision and thread
+    count; the cost exponent of each variant over the sizes."""
     rows = []
     for precision in precisions:
         for threads in threads_list:
             groups: dict = {}
             for n in sizes:
-                for tension in tensions:
-                    for integrator in integrators:
-                        row = bench_case(n, precision, threads, arch, tension=tension, integrator=integrator)
-                        groups.setdefault((tension, row["integrator"]), []).append(row)
-                        print(f"  n={row['n']:>9,d} {precision} threads={row['threads']} {row['arch']} tension "
-                              f"{tension} {row['integrator']}: {row['particle_steps_per_s']:.3g} particle-steps/s, "
-                              f"{row['step_s_median'] * 1e3:.1f} ms/step, compile {row['compile_s']:.1f} s, "
-                              f"{row['bytes_per_particle']:.0f} B/particle", flush=True)
+                for tension, integrator, reconstruction in itertools.product(tensions, integrators, reconstructions):
+                    row = bench_case(n, precision, threads, arch, tension=tension, integrator=integrator,
+                                     reconstruction=reconstruction)
+                    groups.setdefault((tension, row["integrator"], row["reconstruction"]), []).append(row)
+                    print(f"  n={row['n']:>9,d} {precision} threads={row['threads']} {row['arch']} tension "
+                          f"{tension} {row['integrator']} {row['reconstruction']} order: "
+                          f"{row['particle_steps_per_s']:.3g} particle-steps/s, "
+                          f"{row['step_s_median'] * 1e3:.1f} ms/step, compile {row['compile_s']:.1f} s, "
+                          f"{row['bytes_per_particle']:.0f} B/particle", flush=True)
             for group in groups.values():
                 k = cost_exponent(group)
                 for row in group:
@@ -113,17 +119,21 @@ def main(argv=None) -> int:
                    help="the scenes' artificial stress and the spall check, or neither (repeatable; default on)")
     p.add_argument("--integrator", action="append", choices=list(INTEGRATORS),
                    help="time integrator (repeatable; default the scenes')")
+    p.add_argument("--reconstruction", action="append", choices=list(RECONSTRUCTIONS),
+                   help="contact states' order (repeatable; default the scenes')")
     p.add_argument("--json", metavar="FILE", help="write the rows as a JSON list")
     args = p.parse_args(argv)
     sizes = args.n or list(DEFAULT_N)
     threads = args.threads or ([1, 2] if args.arch == "cpu" else [None])
     rows = run(sizes, args.precision or ["f64", "f32"], threads, args.arch, args.tension or ["on"],
-               args.integrator or [None])
-    print(f"{'n':>9} {'prec':>4} {'thr':>3} {'arch':>6} {'tension':>7} {'integ':>8} {'Mpart-steps/s':>13} {'ms/step':>8} "
+               args.integrator or [None], args.reconstruction or [None])
+    print(f"{'n':>9} {'prec':>4} {'thr':>3} {'arch':>6} {'tension':>7} {'integ':>8} {'order':>6} {'Mpart-steps/s':>13} "
+          f"{'ms/step':>8} "
           f"{'compile s':>9} {'B/part':>6} {'exponent':>8}")
     for r in rows:
         k = "-" if r["cost_exponent"] is None else f"{r['cost_exponent']:.2f}"
         print(f"{r['n']:>9} {r['precision']:>4} {r['threads']:>3} {r['arch']:>6} {r['tension']:>7} {r['integrator']:>8} "
+              f"{r['reconstruction']:>6} "
               f"{r['particle_steps_per_s'] / 1e6:>13.3f} "
               f"{r['step_s_median'] * 1e3:>8.1f} {r['compile_s']:>9.1f} {r['bytes_per_particle']:>6.0f} {k:>8}")
     if args.json:

@@ -18,7 +18,8 @@ and order (a second-order run against the finest second-order run: each scheme a
 
 It writes the table, a plot of wall time against the state error, and the presets (quick,
 standard, paper: :data:`tishock.presets.PRESETS`) with what each costs and gets wrong, to the doc
-(docs/tradeoffs.md). ``--quick`` runs a tiny version (coarse, short) to check the machinery.
+(docs/tradeoffs.md), and the table as CSV (tishock/data/tradeoffs.csv, which ``tishock report``
+reads to say what a run's D and contact-state order are measured to get wrong). ``--quick`` runs a tiny version (coarse, short) to check the machinery.
 Wall times are the step loop's, on one thread, two runs at a time: compare them within one study.
 """
 
@@ -221,6 +222,27 @@ def presets_section(records: list[dict]) -> str:
     return "\n".join(lines) + "\n"
 
 
+#: the columns of the study's CSV (:func:`write_table`; read by :func:`tishock.report.resolution_note`)
+TABLE_COLUMNS = ("dim", "axis", "reference", "D_um", "precision", "cfl", "integrator", "h_factor", "continuity",
+                 "reconstruction", "particles", "steps", "wall_s", "front_um", "speed_pct", "state_pct", "vanish_ns",
+                 "table1_pct", "reference_D_um")
+
+
+def write_table(records: list[dict], path: Path) -> Path:
+    """The study's table as CSV, one row per run (empty where a number is missing)."""
+    import csv
+    from io import StringIO
+
+    buf = StringIO()
+    w = csv.DictWriter(buf, TABLE_COLUMNS, lineterminator="\n")
+    w.writeheader()
+    for r in records:
+        ref = next(q for q in records if q["reference"] and (q["dim"], q["reconstruction"]) == (r["dim"], r["reconstruction"]))
+        w.writerow({k: ("" if r.get(k) is None else r[k]) for k in TABLE_COLUMNS[:-1]} | {"reference_D_um": ref["D_um"]})
+    io.atomic_write_bytes(path, buf.getvalue().encode())
+    return path
+
+
 def write_doc(records: list[dict], doc: Path, picture: Path) -> Path:
     text = ["# Speed against accuracy", "",
             "Written by `tishock tradeoffs` (see its docstring for what each column measures). The diamond "
@@ -247,6 +269,8 @@ def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="tishock tradeoffs", description=__doc__.splitlines()[0])
     p.add_argument("--out", default="runs/tradeoffs", help="folder of the study's sweeps (default runs/tradeoffs)")
     p.add_argument("--doc", default="docs/tradeoffs.md", help="the markdown written (default docs/tradeoffs.md)")
+    p.add_argument("--table", default="tishock/data/tradeoffs.csv",
+                   help="the table as CSV, which tishock report reads (default tishock/data/tradeoffs.csv)")
     p.add_argument("--workers", type=int, default=None, help="local Dask workers (default: one per core)")
     p.add_argument("--quick", action="store_true", help="a tiny study (coarse, short runs): checks the machinery")
     p.add_argument("--resume", action="store_true", help="go on with a stopped study in --out")
@@ -259,6 +283,7 @@ def main(argv=None) -> int:
     doc = Path(args.doc)
     picture = plot(records, doc.with_suffix(".png"))
     write_doc(records, doc, picture)
+    write_table(records, Path(args.table))
     print(markdown_table(records))
     print(f"wrote {doc} and {picture}")
     return 0
