@@ -167,3 +167,51 @@ def _exit_code(argv) -> int:
 def test_a_missing_run_folder_exits_2(tmp_path, capsys):
     assert _exit_code(["pci", str(tmp_path / "nowhere")]) == 2
     assert "RUN_DIR=" in capsys.readouterr().err
+
+
+def test_flat_field_correction():
+    image = np.array([[110.0, 210.0], [60.0, 100.0]])
+    flat = np.array([[210.0, 410.0], [110.0, 210.0]])
+    dark = np.full((2, 2), 10.0)
+    assert np.allclose(pci.flat_field_corrected(image, flat, dark), [[0.5, 0.5], [0.5, 0.45]])
+    assert np.allclose(pci.flat_field_corrected(image, flat), image / flat)
+    with pytest.raises(ValueError, match="flat is 3 x 2 pixels, the image 2 x 2"):
+        pci.flat_field_corrected(image, np.ones((2, 3)))
+    with pytest.raises(ValueError, match="flat: 1 pixels are not brighter than the dark"):
+        pci.flat_field_corrected(image, np.where(flat > 400, 10.0, flat), dark)
+
+
+def test_a_measured_image_gives_the_fronts_of_its_relative_image(run_8ns, tmp_path):
+    """A shot as a detector records it: the synthetic image times a flat field (the beam's
+    Gaussian, 16-bit counts) plus a dark frame, in three PNGs; ``tishock pci-image`` corrects it
+    and finds the fronts the relative image gives, by the same rule."""
+    _, _, image = _image_fronts(run_8ns, 8.0, (140.0, 160.0, 60.0, 170.0))
+    relative = pci.square_pixels(image.relative, 0.25, 0.05)
+    y = image.y_um[0] - 0.5 * 0.05 + 0.25 * (np.arange(relative.shape[0]) + 0.5)
+    x = image.x_um[0] + 0.25 * np.arange(relative.shape[1])
+    beam = 30000.0 * np.exp(-((x[None, :] - 150.0) ** 2 + (y[:, None] - 100.0) ** 2) / (2 * 200.0 ** 2))
+    dark = np.full_like(relative, 800.0)
+    for name, counts in (("shot", relative * beam + dark), ("flat", beam + dark), ("dark", dark)):
+        pci.write_detector_png(tmp_path / f"{name}.png", counts / pci.COUNTS_PER_UNIT, 0.25)
+    want = [f["y_um"] for f in pci.find_fronts(y, pci.lineout(relative, x, 150.0, 10.0), SQRT_LZ)][:2]
+    out = tmp_path / "out"
+    assert cli.main(["pci-image", str(tmp_path / "shot.png"), "--flat", str(tmp_path / "flat.png"), "--dark",
+                     str(tmp_path / "dark.png"), "--axis-x-um", str(150.0 - x[0]), "--y0-um", str(y[0]),
+                     "--out", str(out)]) == 0
+    got = [f["y_um"] for f in io.read_json(out / "fronts.json")["fronts"]][:2]
+    assert len(want) == 2 and got == pytest.approx(want, abs=0.05)
+    assert (out / "lineout.csv").is_file() and (out / "lineout.png").is_file()
+
+
+def test_pci_image_refuses_bad_input_before_writing(tmp_path, capsys):
+    pci.write_detector_png(tmp_path / "a.png", np.ones((40, 30)), 0.25)
+    pci.write_detector_png(tmp_path / "b.png", np.ones((40, 20)), 0.25)
+    cases = [(["--dark", str(tmp_path / "a.png")], "--dark needs --flat"),
+             ([], "give --flat FLAT"),
+             (["--flat", str(tmp_path / "missing.png")], "--flat='"),
+             (["--flat", str(tmp_path / "b.png")], "--flat is 20 x 40 pixels, the IMAGE 30 x 40"),
+             (["--flat", str(tmp_path / "a.png"), "--energy-keV", "90"], "--energy-keV=90")]
+    for extra, message in cases:
+        assert cli.main(["pci-image", str(tmp_path / "a.png"), "--out", str(tmp_path / "out"), *extra]) == 2
+        assert message in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()

@@ -446,6 +446,25 @@ def read_detector_image(path, pixel_um: float | None = None) -> tuple[np.ndarray
     return image, float(pixel_um)
 
 
+def flat_field_corrected(image, flat, dark=None, names=("image", "flat", "dark")) -> np.ndarray:
+    """(image - dark) / (flat - dark): a detector image relative to its flat field (the beam with
+    no sample), as the synthetic images are, with the dark frame (no beam) taken off both; dark
+    None: zero. Refused where the shapes differ or the flat field is not brighter than the dark
+    frame (a division by nothing)."""
+    image, flat = np.asarray(image, float), np.asarray(flat, float)
+    dark = np.zeros_like(image) if dark is None else np.asarray(dark, float)
+    for name, other in ((names[1], flat), (names[2], dark)):
+        if other.shape != image.shape:
+            raise ValueError(f"{name} is {other.shape[1]} x {other.shape[0]} pixels, the {names[0]} "
+                             f"{image.shape[1]} x {image.shape[0]}; they must be the same size")
+    signal = flat - dark
+    bad = int(np.count_nonzero(~(signal > 0)))
+    if bad:
+        raise ValueError(f"{names[1]}: {bad} pixels are not brighter than the {names[2]} frame; the flat field must "
+                         "be the beam with no sample")
+    return (image - dark) / signal
+
+
 def square_pixels(image, dx_um: float, dy_um: float) -> np.ndarray:
     """The image (y, x) on square pixels of side dx: rows averaged in blocks of dx/dy (an
     integer), as a detector pixel integrates the intensity."""

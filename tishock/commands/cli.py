@@ -1,5 +1,6 @@
 """The command line: ``tishock run SCENE [options]`` here, and the commands with their own
-parsers (``tishock report|render|sweep|fit|tradeoffs|bench|gpu-check|ablator|eos|pci``, see TOOLS).
+parsers (``tishock report|render|sweep|fit|tradeoffs|bench|gpu-check|ablator|eos|pci|pci-image``, see
+TOOLS).
 
 Scenes: ``diamond-1d`` and ``diamond-2d`` (the paper's column and slab, run folder output),
 ``scene FILE`` (a TOML scene file), ``resume RUN_DIR`` (go on from a checkpoint), ``piston`` (a
@@ -133,6 +134,7 @@ TOOLS = {
     "ablator": ("ablator", "the built-in ablator profiles: generate, features, plot"),
     "eos": ("eos", "the diamond generalized Mie-Grueneisen set: fit, plot, table"),
     "pci": ("pci", "synthetic X-ray phase-contrast images of a 2D run, lineouts and fronts"),
+    "pci-image": ("pci_image", "lineouts and fronts of a measured phase-contrast image (flat-field corrected)"),
 }
 
 

@@ -144,18 +144,20 @@ def _particle_fronts(run: Path, t_ns: float) -> dict:
     return {"elastic": pick("y_elastic_um"), "plastic": pick("y_plastic_um")}
 
 
-def _csv(path: Path, y, I, E) -> None:
+def write_lineout_csv(path: Path, y, I, E) -> None:
+    """y_um, relative intensity and the light's displacement of a lineout, as CSV (atomically)."""
     text = "y_um,relative_intensity,displacement_um\n" + "".join(f"{a:.4f},{b:.6g},{c:.6g}\n" for a, b, c in zip(y, I, E))
     io.atomic_write_bytes(path, text.encode())
 
 
-def _plot(path: Path, rows) -> None:
+def plot_lineouts(path: Path, rows) -> None:
+    """One panel per (title, y, I, fronts found, particle fronts {elastic, plastic} or None)."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
     fig = Figure(figsize=(8, 2.2 * len(rows)), constrained_layout=True)
     FigureCanvasAgg(fig)
-    for k, (t_ns, y, I, found, particles) in enumerate(rows):
+    for k, (title, y, I, found, particles) in enumerate(rows):
         ax = fig.add_subplot(len(rows), 1, k + 1)
         ax.plot(y, I, lw=0.8, color="k")
         for f in found:
@@ -163,7 +165,7 @@ def _plot(path: Path, rows) -> None:
         for name, colour in (("elastic", "tab:red"), ("plastic", "tab:blue")):
             if particles[name] is not None:
                 ax.axvline(particles[name], color=colour, ls="--", lw=0.8)
-        ax.set_title(f"t = {t_ns:g} ns (orange: image fronts; dashed: particle data)", fontsize=9)
+        ax.set_title(title, fontsize=9)
         ax.set_ylabel("I / flat field")
     ax.set_xlabel("y, um")
     with io.atomic_path(path) as tmp:
@@ -194,7 +196,7 @@ def main(argv=None) -> int:
         name = f"pci_{t_ns:g}ns"
         pci.write_detector_png(out / f"{name}.png", pci.square_pixels(image.relative, optics.dx_um, optics.dy_um),
                                optics.dx_um)
-        _csv(out / f"lineout_{t_ns:g}ns.csv", image.y_um, I, pci.displacement_um(image.y_um, I, 4.0 * fresnel))
+        write_lineout_csv(out / f"lineout_{t_ns:g}ns.csv", image.y_um, I, pci.displacement_um(image.y_um, I, 4.0 * fresnel))
         entry = {"t_ns": t_ns, "image": f"{name}.png", "pixel_um": optics.dx_um, "window_um": window,
                  "x0_um": float(image.x_um[0]), "y0_um": float(image.y_um[0]), "fronts_image": found,
                  "transmission_at_rest": image.transmission_at_rest}
@@ -204,7 +206,7 @@ def main(argv=None) -> int:
             entry[wave] = {"y_image_um": y_img, "y_particles_um": y_par,
                            "offset_um": None if y_img is None or y_par is None else y_img - y_par}
         report.append(entry)
-        rows.append((t_ns, image.y_um, I, found, particles))
+        rows.append((f"t = {t_ns:g} ns (orange: image fronts; dashed: particle data)", image.y_um, I, found, particles))
         print(f"t = {t_ns:g} ns: fronts in the image at " + (", ".join(f"{f['y_um']:.2f}" for f in found) or "none")
               + f" um; particle data: elastic {particles['elastic']}, plastic {particles['plastic']}")
     delta, beta = pci.optical_constants(optics.material, optics.E_keV)
@@ -214,7 +216,7 @@ def main(argv=None) -> int:
                    "band_um": args.band_um, "counts_per_unit": pci.COUNTS_PER_UNIT},
         "rule": "fronts.find_fronts: peaks of the light's displacement, at their source (docs/pci.md)",
         "times": report})
-    _plot(out / "lineouts.png", rows)
+    plot_lineouts(out / "lineouts.png", rows)
     print(f"wrote {out}")
     return 0
 
