@@ -181,7 +181,7 @@ class ContactSPH:
         for kind in config.eos_kinds:
             if kind not in EOS_FORMULAS:
                 raise ValueError(f"eos kind {kind!r} is not known; choose one of {', '.join(EOS_FORMULAS)}")
-        if config.reconstruction not in RECONSTRUCTIONS:
+        if config.reconstruction not in RECONSTRUCTIONS:  # (SolverOptions checks it first; this guards the kernels' API)
             raise ValueError(f"reconstruction={config.reconstruction!r} is not allowed; choose one of "
                              f"{', '.join(RECONSTRUCTIONS)}")
         self.second = config.reconstruction == "second"
@@ -653,7 +653,7 @@ class ContactSPH:
                 # first order at a piston and across a shock: a pair closing faster than SHOCK_JUMP of
                 # the longitudinal speed (module docstring)
                 closing = un_i - un_j
-                second = wall_i + wall_j < 0.5 and closing < SHOCK_JUMP * 0.5 * (Zi / own.rho + Zj / self.s.rho[j])
+                second = wall_i + wall_j < 0.5 and closing < SHOCK_JUMP * 0.5 * (self.s.cl[i] + self.s.cl[j])
                 if second:
                     dU_i = own.gU @ d
                     dsig_i = self.stress_matrix(own.gsig @ d)

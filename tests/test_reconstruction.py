@@ -111,10 +111,13 @@ def test_reconstruction_is_validated():
 def test_second_order_costs_two_gradients_per_particle(f64):
     """The gradients (velocity dim x dim, stress components x dim) are the only added fields:
     +80 bytes per particle in 2D f64, +16 in 1D."""
+    import taichi as ti
+
+    from tishock.kernels.state import ParticleState
+
     for dim, extra in ((1, 2 * 8), (2, 10 * 8)):
-        kw = dict(u_p_kms=1.0, length_um=5.0, D_um=0.1, strength=None, dim=dim)
-        first, second = piston.setup("diamond", **kw), piston.setup("diamond", options=SECOND, **kw)
-        assert second.state.bytes_per_particle() - first.state.bytes_per_particle() == extra
+        first, second = (ParticleState(100, dim, ti.f64, strength=True, gradients=g) for g in (False, True))
+        assert second.bytes_per_particle() - first.bytes_per_particle() == extra
 
 
 def test_report_says_what_the_run_s_resolution_gets_wrong():

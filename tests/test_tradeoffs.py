@@ -18,7 +18,7 @@ def test_quick_trade_study_writes_the_doc(tmp_path):
     table = tmp_path / "tradeoffs.csv"
     assert tradeoffs.main(["--quick", "--out", str(tmp_path / "study"), "--doc", str(doc), "--workers", "2",
                            "--table", str(table)]) == 0
-    assert len(table.read_text().splitlines()) == 1 + 7 + 0  # the header and the 1D runs (the quick study has no 2D)
+    assert len(table.read_text().splitlines()) == 1 + 7  # the header and the quick study's seven runs (all 1D)
     text = doc.read_text()
     rows = [ln for ln in text.splitlines() if ln.startswith("| 1 |")]
     assert len(rows) == 7

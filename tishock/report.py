@@ -9,6 +9,7 @@ tishock/data/experiment_fronts.csv (the measured speeds).
 from __future__ import annotations
 
 import csv
+import math
 from pathlib import Path
 
 DATA = Path(__file__).resolve().parent / "data"
@@ -64,7 +65,9 @@ def measured_tradeoffs() -> list[dict]:
     rows = _rows(path)
     for r in rows:
         for k, v in r.items():
-            if k not in ("axis", "precision", "integrator", "continuity", "reconstruction", "reference"):
+            if k == "reference":
+                r[k] = v == "True"
+            elif k not in ("axis", "precision", "integrator", "continuity", "reconstruction"):
                 r[k] = None if v == "" else float(v)
     return rows
 
@@ -83,15 +86,13 @@ def resolution_note(summary: dict) -> str | None:
             and r["h_factor"] == d.h_factor and r["continuity"] == d.continuity]
     if not rows or not summary.get("D_um"):
         return None
-    import math
-
     r = min(rows, key=lambda r: abs(math.log(r["D_um"] / summary["D_um"])))
 
     def g(v, unit):
         return "-" if v is None else f"{v:.3g} {unit}"
 
     which = "this D" if math.isclose(r["D_um"], summary["D_um"]) else f"the nearest measured D, {r['D_um']:g} um"
-    if r["reference"] == "True":
+    if r["reference"]:
         against = f"it is the study's finest {order}-order run (nothing finer to measure it against)"
     else:
         against = (f"against the finest {order}-order run (D = {r['reference_D_um']:g} um): fronts {g(r['front_um'], 'um')}, "

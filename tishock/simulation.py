@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from tishock import runtime
+from tishock.checks import check_choice
 from tishock.materials import Material
 from tishock.particles import ParticleSet
 
@@ -57,9 +58,7 @@ class SolverOptions:
             raise ValueError(f"artificial_stress={self.artificial_stress!r} is not allowed; it must lie in [0, 1]")
         from tishock.kernels import sph
 
-        if self.reconstruction not in sph.RECONSTRUCTIONS:
-            raise ValueError(f"reconstruction={self.reconstruction!r} is not allowed; choose one of "
-                             f"{', '.join(sph.RECONSTRUCTIONS)}")
+        check_choice("reconstruction", self.reconstruction, sph.RECONSTRUCTIONS)
 
 
 @dataclass(frozen=True)
