@@ -90,19 +90,25 @@ def _image_fronts(run, t_ns, window):
     return np.array(found), np.array([fr["y_elastic_um"][k], fr["y_plastic_um"][k]]), image
 
 
-def test_run_fronts_in_the_image_within_one_D_after_the_measured_offset(run_8ns):
+@pytest.fixture(scope="module")
+def fronts_8ns(run_8ns):
+    """_image_fronts of the 8 ns frame over the spot axis +-10 um, y 60-170 um (made once)."""
+    return _image_fronts(run_8ns, 8.0, (140.0, 160.0, 60.0, 170.0))
+
+
+def test_run_fronts_in_the_image_within_one_D_after_the_measured_offset(run_8ns, fronts_8ns):
     """The rule's offset (image front - particle front) is measured at 5 ns and applied at 8 ns:
     elastic and plastic fronts then lie within D = 1 um of the particle data's."""
     img5, par5, _ = _image_fronts(run_8ns, 5.0, (140.0, 160.0, 30.0, 100.0))
-    img8, par8, image = _image_fronts(run_8ns, 8.0, (140.0, 160.0, 60.0, 170.0))
+    img8, par8, image = fronts_8ns
     offset = img5 - par5
     assert np.all(np.abs(offset) < 3.0)  # the rule's own offset: a front's steepest point vs u/2
     assert np.all(np.abs(img8 - offset - par8) < 1.0), (img8, offset, par8)
     assert image.transmission_at_rest == pytest.approx(0.031, abs=0.002)
 
 
-def test_a_detector_png_reads_back_to_the_same_fronts(run_8ns, tmp_path):
-    _, _, image = _image_fronts(run_8ns, 8.0, (140.0, 160.0, 60.0, 170.0))
+def test_a_detector_png_reads_back_to_the_same_fronts(fronts_8ns, tmp_path):
+    _, _, image = fronts_8ns
     square = pci.square_pixels(image.relative, 0.25, 0.05)
     y_sq = image.y_um[0] - 0.5 * 0.05 + 0.25 * (np.arange(square.shape[0]) + 0.5)
     pci.write_detector_png(tmp_path / "d.png", square, 0.25)
@@ -122,6 +128,17 @@ def test_the_command_writes_images_lineouts_and_fronts(run_8ns):
     assert abs(entry["elastic"]["offset_um"]) < 3.0 and abs(entry["plastic"]["offset_um"]) < 3.0
     for name in ("pci_8ns.png", "lineout_8ns.csv", "lineouts.png"):
         assert (run_8ns / "pci" / name).is_file()
+    assert entry["ray_crossing_number"] < 1.0  # axisymmetric at 8 ns: rays do not cross
+    assert all(f["rule"] == "displacement" for f in entry["fronts_image"])  # fronts ~6-10 um wide: no sharp one
+
+
+def test_the_plane_geometry_warns_that_rays_cross(run_8ns, capsys):
+    """The plane geometry at 8 ns (Delta phi ~ 50 rad over a 6-10 um front): rays cross
+    (ray-crossing number > 1), the command says so and records it."""
+    assert cli.main(["pci", str(run_8ns), "--t-ns", "8", "--geometry", "plane", "--window", "140", "160", "60",
+                     "170"]) == 0
+    assert "rays cross" in capsys.readouterr().err
+    assert io.read_json(run_8ns / "pci" / "fronts.json")["times"][0]["ray_crossing_number"] > 1.0
 
 
 def test_the_default_window_starts_past_the_moved_piston(run_8ns):
@@ -181,11 +198,11 @@ def test_flat_field_correction():
         pci.flat_field_corrected(image, np.where(flat > 400, 10.0, flat), dark)
 
 
-def test_a_measured_image_gives_the_fronts_of_its_relative_image(run_8ns, tmp_path):
+def test_a_measured_image_gives_the_fronts_of_its_relative_image(fronts_8ns, tmp_path):
     """A shot as a detector records it: the synthetic image times a flat field (the beam's
     Gaussian, 16-bit counts) plus a dark frame, in three PNGs; ``tishock pci-image`` corrects it
     and finds the fronts the relative image gives, by the same rule."""
-    _, _, image = _image_fronts(run_8ns, 8.0, (140.0, 160.0, 60.0, 170.0))
+    _, _, image = fronts_8ns
     relative = pci.square_pixels(image.relative, 0.25, 0.05)
     y = image.y_um[0] - 0.5 * 0.05 + 0.25 * (np.arange(relative.shape[0]) + 0.5)
     x = image.x_um[0] + 0.25 * np.arange(relative.shape[1])

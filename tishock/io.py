@@ -194,6 +194,8 @@ def _check_fields(fields: dict) -> tuple[int, int]:
         expected["S"] = (n, 1 if dim == 1 else 3)
     if "failed" in fields:
         expected["failed"] = (n,)
+    if "mass" in fields:
+        expected["mass"] = (n,)
     for key, shape in expected.items():
         got = np.shape(fields[key])
         if got != shape:
@@ -237,7 +239,9 @@ def frame_mesh(fields: dict, yield_stress_GPa=None) -> meshio.Mesh:
     the point data of a frame: rho_gcc, P_GPa, e_MJkg, velocity_kms (3 components, z = 0),
     S_xx_GPa, S_yy_GPa, S_xy_GPa, S_zz_GPa, sigma_e_GPa (von Mises with S_zz), plastic (int8),
     theta_dot_per_ns, material (int32), piston (int8, 1 for drive >= 0), failed (int8, 1 where the
-    particle has spalled). Deviator fields are 0 without S, failed without a spall model."""
+    particle has spalled), mass (g/cm^3 um^dim: per unit area in 1D, per unit length along z in
+    2D, as tishock.particles holds it; written when the fields hold it, as Simulation.fields
+    does). Deviator fields are 0 without S, failed without a spall model."""
     n, dim = _check_fields(fields)
     points = np.zeros((n, 3))
     points[:, :dim] = fields["x"]
@@ -256,6 +260,8 @@ def frame_mesh(fields: dict, yield_stress_GPa=None) -> meshio.Mesh:
         "piston": (np.asarray(fields["drive"]) >= 0).astype(np.int8),
         "failed": np.asarray(fields.get("failed", np.zeros(n))).astype(np.int8),
     }
+    if "mass" in fields:
+        data["mass"] = np.asarray(fields["mass"], dtype=np.float64)
     cells = [meshio.CellBlock("vertex", np.arange(n, dtype=np.int64).reshape(-1, 1))]
     return meshio.Mesh(points, cells, point_data=data)
 

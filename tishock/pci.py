@@ -76,21 +76,21 @@ def mu_per_rho_cm2_g(beta_per_rho_cm3_g: float, E_keV: float) -> float:
 
 # ----------------------------------------------------------------------- the field on a grid
 
-def grid_density(x_um, y_um, rho_g_cc, D0_um: float, rho0_g_cc: float, h_factor: float,
+def grid_density(x_um, y_um, rho_g_cc, mass_gcc_um2, h_factor: float,
                  x_grid_um, y_grid_um, chunk: int = 4_000_000) -> np.ndarray:
     """The particles' density on the grid (len(y_grid), len(x_grid)) by the SPH kernel,
     Shepard-normalised (Monaghan, Rep. Prog. Phys. 68, 1703 (2005), eq. 2.3):
 
         rho(r) = sum_j V_j rho_j W(r - r_j, h_j) / sum_j V_j W(r - r_j, h_j)
 
-    with the code's cubic spline W (support 2 h), V_j = m / rho_j, D_j = sqrt(V_j) and
-    h_j = h_factor D_j: the particles of a tishock scene share one mass m = rho0 D0^2 (one lattice
-    at rho0). The normalisation keeps a uniform field exact on a disordered set. Grid points no
+    with the code's cubic spline W (support 2 h), V_j = m_j / rho_j, D_j = sqrt(V_j) and
+    h_j = h_factor D_j; m_j (g/cm^3 um^2, per unit length along z) one per particle or one for
+    all. The normalisation keeps a uniform field exact on a disordered set. Grid points no
     particle reaches are NaN. The grids must be uniform.
     """
     x_grid_um, y_grid_um = np.asarray(x_grid_um, float), np.asarray(y_grid_um, float)
     dx, dy = x_grid_um[1] - x_grid_um[0], y_grid_um[1] - y_grid_um[0]
-    V = rho0_g_cc * D0_um ** 2 / np.asarray(rho_g_cc, float)
+    V = np.broadcast_to(np.asarray(mass_gcc_um2, float), np.shape(rho_g_cc)) / np.asarray(rho_g_cc, float)
     h = h_factor * np.sqrt(V)
     reach = smoothing.SUPPORT * h
     near = ((x_um > x_grid_um[0] - reach) & (x_um < x_grid_um[-1] + reach)
@@ -244,12 +244,13 @@ class Optics:
 @dataclass(frozen=True)
 class Sample:
     """A 2D frame's particles as the projection needs them: positions (um), density (g/cm^3),
-    the lattice (D0 um, rho0 g/cm^3, h_factor), the spot axis x (um) and the highest point of the
-    piston layer (um; -inf without one)."""
+    mass (g/cm^3 um^2, per unit length along z), the lattice (D0 um, rho0 g/cm^3, h_factor), the
+    spot axis x (um) and the highest point of the piston layer (um; -inf without one)."""
 
     x_um: np.ndarray
     y_um: np.ndarray
     rho_g_cc: np.ndarray
+    mass_gcc_um2: np.ndarray
     D0_um: float
     rho0_g_cc: float
     h_factor: float
@@ -283,8 +284,7 @@ def projected_density(sample: Sample, x_um, y_um, optics: Optics) -> np.ndarray:
     else:
         xs = x_um[(x_um >= x0) & (x_um <= x1)]
     ys = y_um[(y_um >= y0) & (y_um <= y1)]
-    rho = grid_density(sample.x_um, sample.y_um, sample.rho_g_cc, sample.D0_um, sample.rho0_g_cc,
-                       sample.h_factor, xs, ys)
+    rho = grid_density(sample.x_um, sample.y_um, sample.rho_g_cc, sample.mass_gcc_um2, sample.h_factor, xs, ys)
     y_pad = (int(np.searchsorted(y_um, ys[0])), len(y_um) - int(np.searchsorted(y_um, ys[0])) - len(ys))
     if optics.geometry == "axisymmetric":
         P = project_axisymmetric(rho, xs - sample.axis_x_um, x_um - sample.axis_x_um, sample.rho0_g_cc,
@@ -304,6 +304,7 @@ class Image:
     intensity: np.ndarray
     relative: np.ndarray
     transmission_at_rest: float
+    phase_rad: np.ndarray  # the sample's phase -k (delta/rho) P on the window, at the centre energy
 
 
 def synthetic_image(sample: Sample, window_um: tuple[float, float, float, float], optics: Optics) -> Image:
@@ -326,7 +327,8 @@ def synthetic_image(sample: Sample, window_um: tuple[float, float, float, float]
     T0 = float(np.abs(transmission(sample.rho0_g_cc * optics.thickness_um * 1e-4, delta, beta, optics.E_keV)) ** 2)
     cut = (slice(py, len(y) - py), slice(px, len(x) - px))
     flat = amplitude[cut] ** 2 * T0
-    return Image(x[px:len(x) - px], y[py:len(y) - py], intensity[cut], intensity[cut] / flat, T0)
+    phase = -2.0 * math.pi / (wavelength_nm(optics.E_keV) * 1e-7) * delta * P[cut]
+    return Image(x[px:len(x) - px], y[py:len(y) - py], intensity[cut], intensity[cut] / flat, T0, phase)
 
 
 def sample_from_frame(points, data: dict, D0_um: float, rho0_g_cc: float, h_factor: float,
@@ -334,13 +336,22 @@ def sample_from_frame(points, data: dict, D0_um: float, rho0_g_cc: float, h_fact
     """The Sample of a frame (tishock.io.read_frame): every particle, piston rows included (they
     carry the field up to the driven face; the interior starts past their highest point); a half
     slab (`mirrored`) with its mirror image in the plane x = axis_x_um, so the whole spot is
-    imaged."""
+    imaged. Each particle's mass is the frame's ``mass`` field (g/cm^3 um^2); a frame written
+    before frames held it gets the scene's one mass, rho0 D0^2 (one lattice at rho0)."""
     x, y, rho = points[:, 0], points[:, 1], np.asarray(data["rho_gcc"], float)
+    if "mass" in data:
+        mass = np.asarray(data["mass"], float)
+        if not np.all(mass > 0):
+            raise ValueError(f"the frame's mass field has {int(np.count_nonzero(~(mass > 0)))} values that are not "
+                             "> 0; every particle's mass (g/cm^3 um^2) must be > 0")
+    else:
+        mass = np.full(len(x), rho0_g_cc * D0_um ** 2)
     piston = np.asarray(data["piston"]) != 0 if "piston" in data else np.zeros(len(x), bool)
     top = float(y[piston].max()) if piston.any() else -np.inf
     if mirrored:
-        x, y, rho = np.concatenate([x, 2.0 * axis_x_um - x]), np.concatenate([y, y]), np.concatenate([rho, rho])
-    return Sample(x, y, rho, D0_um, rho0_g_cc, h_factor, axis_x_um, top)
+        x, y = np.concatenate([x, 2.0 * axis_x_um - x]), np.concatenate([y, y])
+        rho, mass = np.concatenate([rho, rho]), np.concatenate([mass, mass])
+    return Sample(x, y, rho, mass, D0_um, rho0_g_cc, h_factor, axis_x_um, top)
 
 
 # ------------------------------------------------------------------------- lineouts and fronts
@@ -372,6 +383,16 @@ def displacement_um(y_um, I, reference_um: float) -> np.ndarray:
     return np.cumsum(((I / b - 1.0) * dy)[::-1])[::-1]
 
 
+def ray_crossing_number(y_um, phase_rad, lambda_z_um2: float) -> float:
+    """N = max over y of -(lambda z / 2 pi) d^2 phi / dy^2 of a phase profile along y: a ray from y
+    lands at Y = y + (lambda z / 2 pi) dphi/dy (geometric optics), and rays cross (caustics; the
+    displacement rule's flux conservation no longer maps Y to one source) where dY/dy < 0, i.e.
+    where N > 1 (Paganin 2006, section 2.2: the transport-of-intensity equation needs
+    dY/dy > 0). A front of Delta phi over a width w has N ~ (lambda z / 2 pi) Delta phi / w^2."""
+    y, phi = np.asarray(y_um, float), np.asarray(phase_rad, float)
+    return float(np.max(-np.gradient(np.gradient(phi, y), y)) * lambda_z_um2 / (2.0 * math.pi))
+
+
 #: a front's displacement peak must rise this much (um) above the lowest displacement between it
 #: and the next higher peak (or the lineout's undisturbed end)
 MIN_PROMINENCE_UM = 0.2
@@ -392,17 +413,183 @@ def _peaks(E: np.ndarray, min_prominence: float) -> list[int]:
     return out
 
 
-def find_fronts(y_um, I, sqrt_lambda_z_um: float, min_prominence_um: float = MIN_PROMINENCE_UM) -> list[dict]:
-    """Fronts in a lineout along y (the shock moving toward +y), from the undisturbed side back:
-    each peak of the displacement E(Y) (displacement_um, level from the last 4 sqrt(lambda z)) that
-    stands min_prominence_um above its surroundings is a front at its source y0 = Y - E(Y), the
-    steepest point of the projected density. The first is the elastic front, the next the plastic
-    one. Its offset from the particle data's front is measured (docs/pci.md).
-    Returns [{"y_um": y0, "detector_y_um": Y, "displacement_um": E}, ...], largest y first."""
-    y = np.asarray(y_um, float)
-    E = displacement_um(y, I, 4.0 * sqrt_lambda_z_um)
-    return [{"y_um": float(y[i] - E[i]), "detector_y_um": float(y[i]), "displacement_um": float(E[i])}
-            for i in _peaks(E, min_prominence_um)]
+def fresnel_edge_field(s_um, lambda_z_um2: float, ds_um: float = 0.005) -> np.ndarray:
+    """The field a distance z behind a straight edge that transmits s > 0 (unit plane wave), in
+    the convention of propagate (Fresnel kernel h(s) = exp(i pi s^2 / (lambda z)) / sqrt(i lambda z),
+    the inverse transform of H; Born & Wolf, Principles of Optics, section 8.7; Goodman 2005,
+    eq. 4-17):
+
+        G(s) = 1/2 + (1 / sqrt(i lambda z)) int_0^s exp(i pi t^2 / (lambda z)) dt
+
+    (1/2 at the edge, 1 far on the open side, 0 far behind the screen), the Fresnel integrals taken
+    by the trapezoid rule on steps of ds_um (the chirp's period at 30 um is 0.65 um for lambda z =
+    19.5 um^2)."""
+    s = np.asarray(s_um, float)
+    t = np.arange(0.0, np.abs(s).max() + 2.0 * ds_um, ds_um)
+    k = np.exp(1j * math.pi * t ** 2 / lambda_z_um2) / np.sqrt(1j * lambda_z_um2)
+    c = np.concatenate([[0.0], np.cumsum(0.5 * (k[1:] + k[:-1]) * ds_um)])
+    a = np.abs(s)
+    return 0.5 + np.sign(s) * (np.interp(a, t, c.real) + 1j * np.interp(a, t, c.imag))
+
+
+@dataclass(frozen=True)
+class EdgeModel:
+    """The sharp-front model's terms on a table of distances s (um) from the edge, each blurred
+    as the lineout is: Re G, Im G, |G|^2, Re K, Im K, Re G K*, Im G K*, with G the edge field
+    (fresnel_edge_field) and K = sqrt(lambda z) h(s) = exp(i pi s^2 / lambda z) / sqrt(i) the
+    field of the light missing from a thin ramp at the edge (unit |K|)."""
+
+    s_um: np.ndarray
+    terms: np.ndarray  # (7, len(s_um))
+
+    @classmethod
+    def build(cls, lambda_z_um2: float, blur_fwhm_um: float, half_um: float, ds_um: float = 0.005) -> "EdgeModel":
+        """The table over |s| <= half_um + 2 um, blurred by a Gaussian of blur_fwhm_um."""
+        s = ds_um * np.arange(-int((half_um + 2.0) / ds_um), int((half_um + 2.0) / ds_um) + 1)
+        G = fresnel_edge_field(s, lambda_z_um2, ds_um)
+        K = np.exp(1j * math.pi * s ** 2 / lambda_z_um2) / np.sqrt(1j)
+        raw = np.stack([G.real, G.imag, np.abs(G) ** 2, K.real, K.imag, (G * K.conj()).real, (G * K.conj()).imag])
+        # the blur acts along s only (x frequency 0); the table's periodic seam lies 2 um past any use
+        return cls(s, gaussian_blur(raw.T, math.inf, ds_um, blur_fwhm_um).T)
+
+    def at(self, s_um) -> np.ndarray:
+        """The terms at distances s_um from the edge, (7, len(s_um))."""
+        return np.stack([np.interp(s_um, self.s_um, f) for f in self.terms])
+
+
+def _edge_intensity(p, B):
+    """(model, Jacobian (n, 5)) of the sharp front's blurred intensity with p = (c, Re a, Im a,
+    Re b, Im b): I = c <|1 + a G + b K|^2> (<> the blur) expanded on the terms B of EdgeModel."""
+    c, ar, ai, br, bi = p
+    f = (1.0 + 2 * ar * B[0] - 2 * ai * B[1] + (ar * ar + ai * ai) * B[2] + 2 * br * B[3] - 2 * bi * B[4]
+         + (br * br + bi * bi) + 2 * (ar * br + ai * bi) * B[5] - 2 * (ai * br - ar * bi) * B[6])
+    J = np.stack([f, c * (2 * B[0] + 2 * ar * B[2] + 2 * br * B[5] + 2 * bi * B[6]),
+                  c * (-2 * B[1] + 2 * ai * B[2] + 2 * bi * B[5] - 2 * br * B[6]),
+                  c * (2 * B[3] + 2 * br + 2 * ar * B[5] - 2 * ai * B[6]),
+                  c * (-2 * B[4] + 2 * bi + 2 * ai * B[5] + 2 * ar * B[6])], axis=1)
+    return c * f, J
+
+
+def fit_sharp_front(y_um, I, y_edge_um: float, model: EdgeModel, iterations: int = 30) -> tuple[float, float, np.ndarray]:
+    """(linear residual, residual, p) of a sharp front at y_edge fitted to the lineout I(y): the
+    field behind a front much narrower than sqrt(lambda z) is, to first order in its width,
+
+        U = 1 + a G(y - y_e) + b K(y - y_e),   a = tau exp(i dphi) - 1
+
+    (G the straight-edge field: the step of the transmission from 1 to tau exp(i dphi); K the
+    light that crossed the front's ramp, removed or moved by it; Born & Wolf section 8.7), and
+    I = c <|U|^2>. The linear residual fits the seven terms of <|U|^2> with free coefficients;
+    the residual fits c, a, b themselves (Levenberg-Marquardt from the linear fit), so that a
+    pattern the edge cannot make is not taken for one. Residuals are the fraction of the
+    lineout's variance about its mean left unexplained, over the points given."""
+    y, d = np.asarray(y_um, float), np.asarray(I, float)
+    B = model.at(y - y_edge_um)
+    A = np.column_stack([np.ones_like(y), *B])
+    coef = np.linalg.lstsq(A, d, rcond=None)[0]
+    var = float((d - d.mean()) @ (d - d.mean()))
+    lin = float(np.sum((d - A @ coef) ** 2)) / var
+    c = coef[0]
+    p = np.array([c, coef[1] / (2 * c), -coef[2] / (2 * c), coef[4] / (2 * c), -coef[5] / (2 * c)])
+    m, J = _edge_intensity(p, B)
+    r = d - m
+    cost, damping = float(r @ r), 1e-3
+    for _ in range(iterations):
+        H = J.T @ J
+        trial = p + np.linalg.solve(H + damping * np.diag(np.diag(H)), J.T @ r)
+        m2, J2 = _edge_intensity(trial, B)
+        cost2 = float(np.sum((d - m2) ** 2))
+        if cost2 < cost:
+            p, J, r, cost, damping = trial, J2, d - m2, cost2, damping * 0.3
+        else:
+            damping *= 10.0
+    return lin, cost / var, p
+
+
+#: a sharp front's model must leave less than this fraction of the lineout's variance within
+#: +-EDGE_HALF_WINDOW sqrt(lambda z) unexplained (measured: < 6e-3 for fronts up to 0.3 um wide and
+#: 3-30 rad, > 3e-2 for the caustics of fronts 1-6 um wide that the model fits worst; docs/pci.md)
+MAX_EDGE_RESIDUAL = 0.01
+#: a sharp front's transmission step |tau exp(i dphi) - 1| must be at least this (a flat lineout
+#: fits any edge with a = 0)
+MIN_EDGE_STEP = 0.05
+#: the sharp-front fit's half window, in sqrt(lambda z): the fringes of +-2 sqrt(lambda z) (the
+#: spurious displacement peaks lie within 1.5 sqrt(lambda z) of the edge)
+EDGE_HALF_WINDOW = 2.0
+
+
+def find_sharp_fronts(y_um, I, sqrt_lambda_z_um: float, detector_fwhm_um: float = DETECTOR_FWHM_UM) -> list[dict]:
+    """Sharp fronts (much narrower than sqrt(lambda z)) in a lineout, by their Fresnel pattern
+    (fit_sharp_front) rather than a geometric displacement, which they do not have: the light
+    crossing a front of tens of rad over < 0.3 um is bent out of the image, and the pattern
+    left depends on dphi mod 2 pi only. The edge model is slid along the lineout (window
+    +-EDGE_HALF_WINDOW sqrt(lambda z)); each local minimum of the linear residual, placed to a
+    fraction of a sample by a parabola through its neighbours, is fitted with c, a, b and kept if
+    its residual is below MAX_EDGE_RESIDUAL and its step |a| at least MIN_EDGE_STEP; of two within
+    one window the better fit stays. The terms are blurred by the detector (detector_fwhm_um) and
+    by the lineout's sampling (a pixel of the spacing dy integrates: sigma^2 + dy^2 / 12).
+    Returns [{"y_um", "residual", "transmission_ratio" (tau^2, ahead / behind),
+    "phase_step_mod_2pi_rad", "pattern" (the fitted <|U|^2> over the whole lineout)}], largest y
+    first."""
+    y, I = np.asarray(y_um, float), np.asarray(I, float)
+    dy = y[1] - y[0]
+    half = EDGE_HALF_WINDOW * sqrt_lambda_z_um
+    n = int(round(half / dy))
+    if len(y) < 2 * n + 3:
+        return []
+    sigma2 = (detector_fwhm_um / math.sqrt(8.0 * math.log(2.0))) ** 2 + dy ** 2 / 12.0
+    model = EdgeModel.build(sqrt_lambda_z_um ** 2, math.sqrt(8.0 * math.log(2.0) * sigma2), float(y[-1] - y[0]) + dy)
+    windows = [slice(j - n, j + n + 1) for j in range(n, len(y) - n)]
+    lin = np.array([fit_sharp_front(y[w], I[w], y[j], model, iterations=0)[0] for j, w in zip(range(n, len(y) - n), windows)])
+    found = []
+    for k in range(1, len(lin) - 1):
+        if not (lin[k] <= lin[k - 1] and lin[k] < lin[k + 1]):
+            continue
+        curve = lin[k - 1] - 2 * lin[k] + lin[k + 1]
+        shift = 0.5 * (lin[k - 1] - lin[k + 1]) / curve if curve > 0 else 0.0
+        y_e = y[k + n] + dy * float(np.clip(shift, -0.5, 0.5))
+        _, residual, p = fit_sharp_front(y[windows[k]], I[windows[k]], y_e, model)
+        one_plus_a = 1.0 + p[1] + 1j * p[2]
+        if residual < MAX_EDGE_RESIDUAL and abs(one_plus_a - 1.0) >= MIN_EDGE_STEP:
+            found.append({"y_um": float(y_e), "residual": float(residual),
+                          "transmission_ratio": float(abs(one_plus_a) ** 2),
+                          "phase_step_mod_2pi_rad": float(np.angle(one_plus_a) % (2 * math.pi)),
+                          "pattern": _edge_intensity(p, model.at(y - y_e))[0] / p[0]})
+    kept = []
+    for f in sorted(found, key=lambda f: f["residual"]):
+        if all(abs(f["y_um"] - g["y_um"]) > half for g in kept):
+            kept.append(f)
+    return sorted(kept, key=lambda f: -f["y_um"])
+
+
+def find_fronts(y_um, I, sqrt_lambda_z_um: float, min_prominence_um: float = MIN_PROMINENCE_UM,
+                detector_fwhm_um: float = DETECTOR_FWHM_UM) -> list[dict]:
+    """Fronts in a lineout along y (the shock moving toward +y), from the undisturbed side back,
+    by two rules (docs/pci.md):
+
+    - sharp fronts (find_sharp_fronts): fronts much narrower than sqrt(lambda z), found by their
+      Fresnel pattern, at the edge (``"rule": "edge"``);
+    - refraction: each peak of the displacement E(Y) (displacement_um, level from the last
+      4 sqrt(lambda z)) that stands min_prominence_um above its surroundings is a front at its
+      source y0 = Y - E(Y), the steepest point of the projected density (``"rule":
+      "displacement"``), unless it lies within the fit window (EDGE_HALF_WINDOW sqrt(lambda z))
+      of a sharp front; E is taken from the lineout divided by the sharp fronts' fitted patterns
+      (their fringes of 3-30 rad made such peaks 4-9 um from the edge).
+
+    The first is the elastic front, the next the plastic one. Each rule's offset from the true
+    front is measured (docs/pci.md). Returns [{"y_um", "detector_y_um", "displacement_um",
+    "rule", ...}], largest y first; an edge's detector_y_um is its y (no displacement)."""
+    y, I = np.asarray(y_um, float), np.asarray(I, float)
+    sharp = find_sharp_fronts(y, I, sqrt_lambda_z_um, detector_fwhm_um)
+    E = displacement_um(y, I / np.prod([f["pattern"] for f in sharp], axis=0), 4.0 * sqrt_lambda_z_um)
+    reach = EDGE_HALF_WINDOW * sqrt_lambda_z_um
+    fronts = [{"y_um": f["y_um"], "detector_y_um": f["y_um"], "displacement_um": 0.0, "rule": "edge",
+               **{k: v for k, v in f.items() if k != "pattern"}} for f in sharp]
+    for i in _peaks(E, min_prominence_um):
+        y0 = float(y[i] - E[i])
+        if all(abs(y0 - f["y_um"]) > reach and abs(y[i] - f["y_um"]) > reach for f in sharp):
+            fronts.append({"y_um": y0, "detector_y_um": float(y[i]), "displacement_um": float(E[i]),
+                           "rule": "displacement"})
+    return sorted(fronts, key=lambda f: -f["y_um"])
 
 
 # ------------------------------------------------------------------------------ detector files

@@ -191,7 +191,13 @@ def main(argv=None) -> int:
     for t_ns, sample, window in jobs:
         image = pci.synthetic_image(sample, window, optics)
         I = pci.lineout(image.relative, image.x_um, sample.axis_x_um, args.band_um)
-        found = pci.find_fronts(image.y_um, I, fresnel)
+        found = pci.find_fronts(image.y_um, I, fresnel, detector_fwhm_um=optics.detector_fwhm_um)
+        crossing = pci.ray_crossing_number(image.y_um, pci.lineout(image.phase_rad, image.x_um, sample.axis_x_um,
+                                                                   args.band_um), fresnel ** 2)
+        if crossing > 1.0:
+            print(f"tishock pci: warning: t = {t_ns:g} ns: rays cross (ray-crossing number {crossing:.1f} > 1; "
+                  f"{optics.geometry} geometry): the displacement rule's fronts may be off by several um "
+                  "(docs/pci.md, the front rule's limits)", file=sys.stderr)
         particles = _particle_fronts(run, t_ns)
         name = f"pci_{t_ns:g}ns"
         pci.write_detector_png(out / f"{name}.png", pci.square_pixels(image.relative, optics.dx_um, optics.dy_um),
@@ -199,7 +205,7 @@ def main(argv=None) -> int:
         write_lineout_csv(out / f"lineout_{t_ns:g}ns.csv", image.y_um, I, pci.displacement_um(image.y_um, I, 4.0 * fresnel))
         entry = {"t_ns": t_ns, "image": f"{name}.png", "pixel_um": optics.dx_um, "window_um": window,
                  "x0_um": float(image.x_um[0]), "y0_um": float(image.y_um[0]), "fronts_image": found,
-                 "transmission_at_rest": image.transmission_at_rest}
+                 "transmission_at_rest": image.transmission_at_rest, "ray_crossing_number": crossing}
         for k, wave in enumerate(("elastic", "plastic")):
             y_img = found[k]["y_um"] if k < len(found) else None
             y_par = particles[wave]
@@ -214,7 +220,8 @@ def main(argv=None) -> int:
         "optics": {**optics.__dict__, "delta_per_rho_cm3_g": delta, "beta_per_rho_cm3_g": beta,
                    "mu_per_rho_cm2_g": pci.mu_per_rho_cm2_g(beta, optics.E_keV), "sqrt_lambda_z_um": fresnel,
                    "band_um": args.band_um, "counts_per_unit": pci.COUNTS_PER_UNIT},
-        "rule": "fronts.find_fronts: peaks of the light's displacement, at their source (docs/pci.md)",
+        "rule": "pci.find_fronts: sharp fronts by their Fresnel pattern (rule edge), others at the source of the "
+                "light's displacement peaks (rule displacement) (docs/pci.md)",
         "times": report})
     plot_lineouts(out / "lineouts.png", rows)
     print(f"wrote {out}")

@@ -16,9 +16,10 @@ bottom row's centre.
 
 Writes into --out (default IMAGE's folder / <IMAGE stem>_pci): ``lineout.csv`` (y_um, relative
 intensity, the light's displacement), ``lineout.png`` and ``fronts.json`` (the fronts the rule
-finds, the inputs and optics). The rule's fronts carry its offset from the particle data's fronts,
-measured on synthetic images (docs/pci.md); on sharp fronts of 3-30 rad it also finds spurious
-peaks about 5 um from the edge. Bad input is refused (exit 2) before anything is written.
+finds, the inputs and optics). Sharp fronts (narrower than ~0.3 um, as the measured ones are)
+are found by their Fresnel pattern at the edge; wider ones by the light's displacement, with
+that rule's offset measured on synthetic images (docs/pci.md). Bad input is refused (exit 2)
+before anything is written.
 """
 
 from __future__ import annotations
@@ -47,6 +48,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--y0-um", type=float, default=0.0, help="y of the bottom row's centre (default 0)")
     p.add_argument("--distance-mm", type=_positive, default=pci.DISTANCE_MM, help="sample to detector (default 110)")
     p.add_argument("--energy-keV", type=_positive, default=pci.E_KEV, help="photon energy (default 7)")
+    p.add_argument("--detector-fwhm-um", type=_positive, default=pci.DETECTOR_FWHM_UM,
+                   help="the detector's resolution (FWHM, default 0.4), for the sharp-front model")
     p.add_argument("--out", default=None, help="output folder (default: next to IMAGE, <stem>_pci)")
     return p
 
@@ -92,7 +95,7 @@ def main(argv=None) -> int:
         print(f"tishock pci-image: error: {err}", file=sys.stderr)
         return 2
     fresnel = math.sqrt(pci.wavelength_nm(args.energy_keV) * 1e-3 * args.distance_mm * 1e3)
-    found = pci.find_fronts(y, I, fresnel)
+    found = pci.find_fronts(y, I, fresnel, detector_fwhm_um=args.detector_fwhm_um)
     out = Path(args.out) if args.out else Path(args.image).with_name(Path(args.image).stem + "_pci")
     write_lineout_csv(out / "lineout.csv", y, I, pci.displacement_um(y, I, 4.0 * fresnel))
     plot_lineouts(out / "lineout.png", [(f"{Path(args.image).name} (orange: fronts found)", y, I, found,
@@ -101,7 +104,9 @@ def main(argv=None) -> int:
         "image": str(args.image), "flat": args.flat, "dark": args.dark, "counts_per_unit": args.counts_per_unit,
         "pixel_um": pixel, "axis_x_um": centre, "band_um": args.band_um, "y0_um": args.y0_um,
         "distance_mm": args.distance_mm, "energy_keV": args.energy_keV, "sqrt_lambda_z_um": fresnel,
-        "rule": "fronts.find_fronts: peaks of the light's displacement, at their source (docs/pci.md)",
+        "detector_fwhm_um": args.detector_fwhm_um,
+        "rule": "pci.find_fronts: sharp fronts by their Fresnel pattern (rule edge), others at the source of the "
+                "light's displacement peaks (rule displacement) (docs/pci.md)",
         "fronts": found})
     print("fronts at " + (", ".join(f"{f['y_um']:.2f}" for f in found) or "none") + f" um; wrote {out}")
     return 0

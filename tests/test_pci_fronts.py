@@ -1,0 +1,128 @@
+"""The front rule of the synthetic and measured phase-contrast images (tishock.pci.find_fronts)
+on fronts of known position: sharp and slightly smeared phase steps of 3, 10 and 30 rad, whose
+Fresnel fringes gave the displacement rule spurious fronts 5-6 um from the edge; the edge model
+against the propagation; the ray-crossing number; and the frames' mass field, which the
+gridding uses (docs/pci.md)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from tishock import io, pci
+
+E, Z = 7.0, 110.0
+SQRT_LZ = math.sqrt(pci.wavelength_nm(E) * 1e-3 * Z * 1e3)
+EDGE_UM = 30.325  # midway between two samples
+DY_UM = 0.05
+
+
+def _front_lineout(dphi: float, width_um: float) -> tuple[np.ndarray, np.ndarray]:
+    """(y, relative intensity) over 0-60 um behind a front at EDGE_UM: the phase rises by dphi
+    toward +y (density falling, as at a shock front) over an erf of 1/e half-width width_um (0: a
+    step), the amplitude with it as carbon's beta/delta gives (exp(+(beta/delta) phi)), propagated
+    110 mm on a grid padded by pad_px and the detector's blur. Returns the unpadded window."""
+    delta, beta = pci.optical_constants("C", E)
+    pad = pci.pad_px(E, Z, DY_UM)
+    y = DY_UM * np.arange(-pad, int(round(60.0 / DY_UM)) + 1 + pad)
+    s = (y > EDGE_UM).astype(float) if width_um == 0 else 0.5 * (1.0 + np.vectorize(math.erf)((y - EDGE_UM) / width_um))
+    phi = pci.periodic_join((dphi * s)[:, None], pad // 2, 0)
+    u = np.exp(phi * (1j + beta / delta))
+    I = pci.gaussian_blur(np.abs(pci.propagate(u, 1.0, DY_UM, E, Z)) ** 2, 1.0, DY_UM, pci.DETECTOR_FWHM_UM)[:, 0]
+    ahead = np.exp(2.0 * beta / delta * dphi)  # the flat field: the sample ahead of the front
+    return y[pad:len(y) - pad], I[pad:len(y) - pad] / ahead
+
+
+def test_the_edge_model_is_the_propagated_step():
+    """A phase step through the Fresnel integrals, |1 + (exp(i dphi) - 1) G|^2, against the
+    angular-spectrum propagation of the same step; G(0) = 1/2 at the edge."""
+    assert pci.fresnel_edge_field(np.array([0.0]), SQRT_LZ ** 2)[0] == pytest.approx(0.5)
+    dphi = 2.0
+    pad = pci.pad_px(E, Z, DY_UM)
+    y = DY_UM * np.arange(-pad, int(round(60.0 / DY_UM)) + 1 + pad)
+    phi = pci.periodic_join((dphi * (y > EDGE_UM))[:, None], pad // 2, 0)
+    I = np.abs(pci.propagate(np.exp(1j * phi), 1.0, DY_UM, E, Z)[:, 0]) ** 2
+    near = np.abs(y - EDGE_UM) < 15.0
+    G = pci.fresnel_edge_field(y[near] - EDGE_UM, SQRT_LZ ** 2)
+    model = np.abs(1.0 + (np.exp(1j * dphi) - 1.0) * G) ** 2
+    assert np.max(np.abs(I[near] - model)) < 0.02
+
+
+@pytest.mark.parametrize("width_um", [0.0, 0.05])
+@pytest.mark.parametrize("dphi", [3.0, 10.0, 30.0])
+def test_a_sharp_front_is_found_at_its_edge(dphi, width_um):
+    """A front of 3-30 rad, sharp or 50 nm wide (the measured fronts' width): the displacement
+    rule alone (the rule before) puts fronts 4-7 um from the edge; find_fronts finds one front,
+    by its Fresnel pattern, within two grid steps (0.1 um) of the edge, with the phase step mod
+    2 pi and the transmission ratio exp(2 (beta/delta) dphi) the step was made with."""
+    y, I = _front_lineout(dphi, width_um)
+    E_um = pci.displacement_um(y, I, 4.0 * SQRT_LZ)
+    before = np.array([y[i] - E_um[i] for i in pci._peaks(E_um, pci.MIN_PROMINENCE_UM)])
+    assert np.max(np.abs(before - EDGE_UM)) > 2.0, before
+    fronts = pci.find_fronts(y, I, SQRT_LZ)
+    assert [f["rule"] for f in fronts] == ["edge"], fronts
+    assert fronts[0]["y_um"] == pytest.approx(EDGE_UM, abs=2 * DY_UM)
+    wrapped = (fronts[0]["phase_step_mod_2pi_rad"] - dphi + math.pi) % (2 * math.pi) - math.pi
+    assert abs(wrapped) < 0.05
+    delta, beta = pci.optical_constants("C", E)
+    assert fronts[0]["transmission_ratio"] == pytest.approx(math.exp(2 * beta / delta * dphi), abs=0.01)
+
+
+def test_a_wide_weak_front_keeps_the_displacement_rule():
+    """A front 3 um wide of 3 rad (geometric optics: rays do not cross) is no sharp front; the
+    displacement rule places it at its steepest point, within 0.5 um."""
+    y, I = _front_lineout(3.0, 3.0)
+    assert pci.find_sharp_fronts(y, I, SQRT_LZ) == []
+    fronts = pci.find_fronts(y, I, SQRT_LZ)
+    assert [f["rule"] for f in fronts] == ["displacement"]
+    assert fronts[0]["y_um"] == pytest.approx(EDGE_UM, abs=0.5)
+
+
+def test_the_ray_crossing_number_of_a_parabolic_phase():
+    """phi = -c y^2 / 2 focuses every ray: N = (lambda z / 2 pi) c."""
+    y = np.linspace(-10.0, 10.0, 401)
+    c = 0.7
+    assert pci.ray_crossing_number(y, -0.5 * c * y ** 2, SQRT_LZ ** 2) == pytest.approx(SQRT_LZ ** 2 * c / (2 * math.pi), rel=1e-9)
+
+
+def _step_frame(tmp_path, with_mass: bool):
+    """A frame of a lattice of spacing 0.5 um holding rho = 3.5 below y = 0 and 4.5 above, each
+    particle of mass rho D^2 (D = 0.5), written by io.write_frame and read back."""
+    D = 0.5
+    gx, gy = np.meshgrid(D * (np.arange(40) + 0.5), D * (np.arange(-20, 20) + 0.5))
+    x = np.column_stack([gx.ravel(), gy.ravel()])
+    n = len(x)
+    rho = np.where(x[:, 1] > 0, 4.5, 3.5)
+    fields = {"x": x, "U": np.zeros_like(x), "rho": rho, "e": np.zeros(n), "P": np.zeros(n),
+              "mat": np.zeros(n, int), "drive": np.full(n, -1), "theta_dot": np.zeros(n)}
+    if with_mass:
+        fields["mass"] = rho * D ** 2
+    return io.read_frame(io.write_frame(tmp_path, 0, 0.0, fields)), fields
+
+
+def test_frames_hold_the_mass_and_the_gridding_uses_it(tmp_path):
+    """The frame's mass (g/cm^3 um^2) sets each particle's volume m / rho and kernel h = 1.2
+    sqrt(m / rho) = 0.6 um: 1.5 um from the density step (past the support 2 h = 1.2 um) the
+    field is the side's value. A frame without the field takes rho0 D0^2 for every particle: with
+    the scene's D0 given as 2 um (h = 2.4 um), the same point feels the step."""
+    (points, data), fields = _step_frame(tmp_path / "new", with_mass=True)
+    assert np.allclose(data["mass"], fields["mass"], rtol=0, atol=0)
+    sample = pci.sample_from_frame(points, data, 2.0, 3.5, 1.2, 10.0, False)
+    assert np.array_equal(sample.mass_gcc_um2, fields["mass"])
+    at = dict(x_grid_um=np.array([9.0, 10.0, 11.0]), y_grid_um=np.array([-1.5, 0.0, 1.5]))
+    rho = pci.grid_density(sample.x_um, sample.y_um, sample.rho_g_cc, sample.mass_gcc_um2, 1.2, **at)
+    assert rho[0, 1] == pytest.approx(3.5, rel=1e-12) and rho[2, 1] == pytest.approx(4.5, rel=1e-12)
+
+    (points, data), _ = _step_frame(tmp_path / "old", with_mass=False)
+    assert "mass" not in data
+    old = pci.sample_from_frame(points, data, 2.0, 3.5, 1.2, 10.0, False)
+    assert np.all(old.mass_gcc_um2 == 3.5 * 2.0 ** 2)
+    rho = pci.grid_density(old.x_um, old.y_um, old.rho_g_cc, old.mass_gcc_um2, 1.2, **at)
+    assert rho[0, 1] > 3.5 * 1.01 and rho[2, 1] < 4.5 * 0.99
+
+
+def test_a_frame_with_a_bad_mass_is_refused(tmp_path):
+    (points, data), _ = _step_frame(tmp_path, with_mass=True)
+    data["mass"][3] = 0.0
+    with pytest.raises(ValueError, match="mass field has 1 values that are not > 0"):
+        pci.sample_from_frame(points, data, 0.5, 3.5, 1.2, 10.0, False)
