@@ -99,6 +99,15 @@ traction the sample needs. Their own density, energy and deviator stay at their 
 sample stay right). Letting them evolve instead freezes in the start-up compression of the top
 piston rows, whose lower pressure then acts as a soft boundary (2 % low pressure behind a 4 km/s
 shock in diamond, seen while building this).
+
+Along the driven face (2D with strength) the contact is ``piston_contact`` "stick" or "slip".
+"stick" (the layer as the paper describes it) holds the face: the piston's infinite impedance acts
+on the tangential problem too, so a face that flows sideways under the spot's edge is sheared at
+the yield stress and heated (docs/tension.md). "slip" makes the face frictionless, as an ablator
+plasma is: each column moves across the axis with its face particle (``PistonDrive.probe``), and
+every sample-piston contact takes the tractions of the contact with the sample particle's mirror
+image in the face (:meth:`ContactSPH.slip_wall_contact`), while its velocity stays the piston's
+(so the energy books stay exact). The diamond scenes use "slip"; a bare Simulation "stick".
 """
 
 
@@ -152,6 +161,10 @@ SHOCK_JUMP = 0.01
 #: the contact states: the two particles' own ("first" order) or extrapolated to the contact ("second")
 RECONSTRUCTIONS = ("first", "second")
 
+#: the sample's contact with the piston layer along the driven face (2D with strength): "stick"
+#: (the piston holds the face: no slip) or "slip" (no shear traction: the ablator is a fluid)
+PISTON_CONTACTS = ("stick", "slip")
+
 
 @dataclass(frozen=True)
 class SolverConfig:
@@ -169,6 +182,7 @@ class SolverConfig:
     artificial_stress: float = 0.0  # eps of the artificial stress against the tensile instability (0: none)
     spall: bool = False  # a material has a spall strength: particles fail (the ``failed`` flag)
     reconstruction: str = "first"  # the contact's states: the particles' own ("first") or extrapolated ("second")
+    piston_contact: str = "stick"  # along the driven face: "stick" (no slip) or "slip" (free slip, mirror image)
 
 
 @ti.data_oriented
@@ -267,6 +281,12 @@ class ContactSPH:
         the piston layer moves with the contact velocity of the column's probe particle s (the
         sample particle at the driven face), v = U_s + (P_drive + sigma_s)/Z_s along the axis
         (sigma_s = -P_s + S_s, Z_s = rho_s c_l), so it stays on the face it drives.
+
+        With ``piston_contact`` "slip" (2D) each column also moves across the axis with its probe
+        particle, so the face slides over a layer that stays under it (a layer fixed across the
+        axis would drag a sliding face through its slanted contacts, which approach on one side
+        and recede on the other), and the shear traction is that of the face's mirror image
+        (:meth:`slip_wall_contact`).
         """
         for col in range(self.n_drive_cols):
             val = self.drive_value(col, ti.cast(t, self.real))
@@ -282,6 +302,8 @@ class ContactSPH:
             if col >= 0:
                 v = ti.Vector.zero(self.real, self.dim)
                 v[self.axis] = self.drive_col_v[col]
+                if ti.static(self.cfg.piston_contact == "slip" and self.dim == 2):
+                    v[0] = self.s.U[self.drive_probe[col]][0]
                 self.s.U[i] = v
 
     @ti.kernel
@@ -660,6 +682,14 @@ class ContactSPH:
                     sn_i, sn_j = riemann.characteristic_states(un_i, un_j, sn_i, sn_j, Zi, Zj, e.dot(dU_i), e.dot(nb.dU),
                                                                e.dot(dsig_i @ e), e.dot(nb.dsig @ e))
             un, sn = riemann.contact_state_wall(un_i, un_j, sn_i, sn_j, Zi, Zj, wall_i, wall_j, self.traction_drive, s_wall)
+            # a free-slip face (piston_contact "slip"): the contact with the sample particle's
+            # mirror image in the face, normal and tangential (below)
+            slip_wall = False
+            ut_w, st_w = ti.cast(0.0, self.real), ti.cast(0.0, self.real)
+            if ti.static(self.cfg.piston_contact == "slip" and self.dim == 2 and self.cfg.strength):
+                slip_wall = wall_i + wall_j > 0.5 and wall_i + wall_j < 1.5
+                if slip_wall:
+                    un, sn, ut_w, st_w = self.slip_wall_contact(e, Ui, Uj, sig_i, sig_j, Zi, Zj, Zti, self.s.Zt[j], wall_i)
             # a contact cannot pull harder than the weaker side's pressure floor allows
             # (cavitation, spall; no floor for materials without one)
             sn = ti.min(sn, -ti.max(self.mat_pmin[self.s.mat[i]], self.mat_pmin[self.s.mat[j]]))
@@ -693,6 +723,8 @@ class ContactSPH:
                                                                            tv.dot(nb.dsig @ e))
                         ut, st = riemann.contact_state_wall(ut_i, ut_j, st_i, st_j, Zti, Ztj,
                                                             wall_i, wall_j, self.traction_drive, 0.0, False)
+                    if slip_wall:
+                        ut, st = ut_w, st_w
                 U_star += ut * tv
                 T_star += st * tv
             if ti.static(self.cfg.artificial_stress > 0.0):
@@ -729,6 +761,52 @@ class ContactSPH:
                 dU = ti.Vector.zero(self.real, self.dim)
                 de = 0.0
         return dB, dF, dL, dU, de
+
+    @ti.func
+    def face_symmetric(self, sig):
+        """The stress averaged with its mirror image in the driven face (the plane normal to the
+        axis): the shear component on that plane removed, (sigma + M sigma M)/2 with M the
+        reflection (2D: sigma_xy = 0)."""
+        out = sig
+        out[0, 1] = 0.0
+        out[1, 0] = 0.0
+        return out
+
+    @ti.func
+    def slip_wall_contact(self, e, Ui, Uj, sig_i, sig_j, Zi, Zj, Zti, Ztj, wall_i):
+        """(u_n*, s_n*, u_t*, s_t*) of a contact between a sample particle s and the piston layer
+        with piston_contact "slip" (2D): the tractions of the contact with s's own mirror image in
+        the driven face, the plane normal to the axis moving with the piston (as a symmetry
+        plane's images do): velocity reflected about the moving face (axis component
+        2 v_piston - u_s), stress reflected (the shear on the face's plane negated), same
+        impedances. riemann.contact_state with Z_i = Z_j then gives, with t the tangent,
+
+            s_n* = e.sigma_sym.e + side Z   e_axis (v_piston - u_s,axis)
+            s_t* = t.sigma_sym.e + side Z_t t_axis (v_piston - u_s,axis)
+
+        (sigma_sym = :meth:`face_symmetric`, side = +1 when s is particle i, -1 when j): along the
+        axis the face carries no shear, and nothing along it depends on the sample's motion along
+        the face (a sliding face feels no drag); slanted pairs keep the stress's own deviatoric
+        traction. The contact moves with the piston particle (whose column follows the face
+        across the axis), so the books stay exact: its work is the piston's. A contact that would
+        pull opens, as riemann.contact_state_wall's: no traction, the free face's velocity."""
+        Us, sig_s, Z, Zt, side = Ui, sig_i, Zi, Zti, 1.0  # the sample side
+        Uw = Uj
+        if wall_i > 0.5:
+            Us, sig_s, Z, Zt, side = Uj, sig_j, Zj, Ztj, -1.0
+            Uw = Ui
+        tv = ti.Vector([-e[1], e[0]])
+        sym = self.face_symmetric(sig_s)
+        dv_axis = Uw[self.axis] - Us[self.axis]
+        sn = e.dot(sym @ e) + side * Z * e[self.axis] * dv_axis
+        un = Uw.dot(e)
+        st = ti.cast(0.0, self.real)
+        if sn > 0.0:  # it would pull: the face is free there
+            un = Us.dot(e) - e.dot(sig_s @ e) / Z * side
+            sn = 0.0
+        else:
+            st = tv.dot(sym @ e) + side * Zt * tv[self.axis] * dv_axis
+        return un, sn, Uw.dot(tv), st
 
     @ti.func
     def artificial_stress(self, sig):

@@ -94,6 +94,7 @@ class DiamondScene:
     artificial_stress: float = 0.1  # eps of the artificial stress against the tensile instability (0: off)
     integrator: str = "midpoint"  # "midpoint" (one rates evaluation per step) or "heun" (two; tishock.kernels.sph)
     reconstruction: str = "first"  # the contact states: the particles' own ("first") or extrapolated ("second")
+    piston_contact: str = "slip"  # 2D: the piston lets the driven face slide ("slip") or holds it ("stick")
     spall: bool = False  # the sample fails where its largest principal tension exceeds spall_GPa (docs/tension.md)
     spall_GPa: float | None = None  # default: the material's (diamond 16.5 GPa, Abrosimov et al. 2014)
     n_piston_rows: int = 10
@@ -214,7 +215,7 @@ class DiamondScene:
     def solver_options(self) -> SolverOptions:
         return SolverOptions(cfl=self.cfl, h_factor=self.h_factor, continuity=self.continuity,
                              artificial_stress=self.artificial_stress, integrator=self.integrator,
-                             reconstruction=self.reconstruction)
+                             reconstruction=self.reconstruction, piston_contact=self.piston_contact)
 
     def profile_table(self) -> ablator.ProfileTable:
         return io.load_profiles(self.profiles or ablator.SHIPPED_TABLE)
@@ -310,6 +311,9 @@ def setup(scene: DiamondScene | None = None, **options) -> Simulation:
         drive = _drive(scene, table, ablator.spot_intensity(x_cols, scene.intensity_W_cm2, scene.R0_um, centre))
         depth = min(scene.depth_um, reach_um(scene, mat, drive)) if scene.trim else scene.depth_um
         ny = max(int(round(depth / D)), 1)
+        # the face particle of each column (the sample follows the piston layer, x-major): what a
+        # sliding face carries the column along with (piston_contact "slip")
+        drive = dataclasses.replace(drive, probe=tuple(nx * rows + np.arange(nx) * ny))
         rear = ny * D if depth >= scene.depth_um else None
         sample = ParticleSet.lattice(2, [0.0, 0.0], [nx, ny], D, rho0, e0)
         piston = ParticleSet.lattice(2, [0.0, -rows * D], [nx, rows], D, rho0, e0, drive="column")

@@ -9,7 +9,7 @@ measures the shock's speed and plateau state (against tishock.exact.piston_shock
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -44,15 +44,21 @@ def setup(material: str | Material = "diamond", u_p_kms: float = 4.0, length_um:
         sample = ParticleSet.lattice(1, [0.0], [n_len], D_um, rho0, e0)
         piston = ParticleSet.lattice(1, [-n_piston_rows * D_um], [n_piston_rows], D_um, rho0, e0, drive=0)
         width = None
+        drive = PistonDrive.constant(u_p_kms)
     else:
         width = 16 * D_um if width_um is None else width_um
         _check("width_um", width, width >= 8 * D_um, f">= 8 D = {8 * D_um:g}")
         n_w = int(round(width / D_um))
         width = n_w * D_um
         sample = ParticleSet.lattice(2, [0.0, 0.0], [n_w, n_len], D_um, rho0, e0)
-        piston = ParticleSet.lattice(2, [0.0, -n_piston_rows * D_um], [n_w, n_piston_rows], D_um, rho0, e0, drive=0)
-    return Simulation(ParticleSet.concat(piston, sample), [mat], PistonDrive.constant(u_p_kms), options,
-                      periodic_x_um=width, name=f"piston_{dim}d")
+        piston = ParticleSet.lattice(2, [0.0, -n_piston_rows * D_um], [n_w, n_piston_rows], D_um, rho0, e0,
+                                     drive="column")
+        # one column per x, each with its face particle (the sample follows the piston layer, x-major),
+        # so that the piston_contact "slip" of the options can carry the columns with the face
+        drive = replace(PistonDrive.constant(u_p_kms, n_columns=n_w),
+                                    probe=tuple(n_w * n_piston_rows + np.arange(n_w) * n_len))
+    return Simulation(ParticleSet.concat(piston, sample), [mat], drive, options, periodic_x_um=width,
+                      name=f"piston_{dim}d")
 
 
 @dataclass

@@ -39,6 +39,7 @@ class SolverOptions:
     artificial_stress: float = 0.0  # eps of the artificial stress against the tensile instability (0: none)
     integrator: str = "midpoint"  # "midpoint" (one rates evaluation per step) or "heun" (two)
     reconstruction: str = "first"  # the contact states: the particles' own ("first") or extrapolated ("second")
+    piston_contact: str = "stick"  # 2D: the piston holds the face ("stick") or lets it slide ("slip")
 
     #: the largest CFL number accepted by each integrator: the measured stability limits (docs/
     #: extremes.md: Heun ~0.9 in 2D, ~1.0 in 1D; midpoint ~0.42 in 2D, ~0.52 in 1D) over 1.4-1.5
@@ -59,6 +60,7 @@ class SolverOptions:
         from tishock.kernels import sph
 
         check_choice("reconstruction", self.reconstruction, sph.RECONSTRUCTIONS)
+        check_choice("piston_contact", self.piston_contact, sph.PISTON_CONTACTS)
 
 
 @dataclass(frozen=True)
@@ -68,6 +70,8 @@ class PistonDrive:
     mode "velocity": ``values`` are piston velocities (km/s along the shock axis).
     mode "pressure": ``values`` are pressures (GPa) the piston applies to the face it drives;
     ``probe`` names, per column, the particle (index in the scene's ParticleSet) at that face.
+    A pressure drive needs it, and so does a 2D velocity drive with ``piston_contact`` "slip"
+    (the column moves across the axis with it).
     """
 
     values: np.ndarray  # (n_columns, n_times)
@@ -161,6 +165,10 @@ class Simulation:
         self.n_drive = int(np.sum(p.drive >= 0))
         self.drive = drive or PistonDrive.constant(0.0)
         probe = _probe_particles(p, order, self.drive)
+        if (options.piston_contact == "slip" and self.dim == 2 and self.n_drive and self.drive.mode == "velocity"
+                and self.drive.probe is None):
+            raise ValueError("piston_contact='slip' needs PistonDrive.probe: per column, the sample particle at the "
+                             "driven face, which the column follows across the axis")
         self.strength = any(m.has_strength for m in self.materials)
         self._build_solver(p, probe)
         self.t_ns = 0.0
@@ -192,7 +200,8 @@ class Simulation:
                                    continuity=options.continuity, drive_mode=drive.mode,
                                    artificial_stress=options.artificial_stress,
                                    spall=any(m.spall_GPa is not None for m in self.materials),
-                                   reconstruction=options.reconstruction)
+                                   reconstruction=options.reconstruction,
+                                   piston_contact=options.piston_contact)
         eos_params = _pad_rows([m.eos.params() for m in self.materials])
         str_params = np.array([m.strength.params() if m.has_strength else (0.0, 0.0, 0.0, 0.0)
                                for m in self.materials])
@@ -431,12 +440,15 @@ def _check_boundaries(particles: ParticleSet, periodic_x_um, mirror_x_um) -> tup
 
 def _probe_particles(p: ParticleSet, order: np.ndarray, drive: PistonDrive) -> np.ndarray:
     """Per drive column, the stored index of the sample particle a pressure drive pushes on
-    (zeros for a velocity drive), after checking the columns against the drive table."""
+    and a sliding face carries (zeros where the drive names none), after checking the columns
+    against the drive table."""
     n_cols = drive.values.shape[0]
     if np.any(p.drive >= 0) and p.drive.max() >= n_cols:
         raise ValueError(f"piston columns go up to {p.drive.max()} but the drive table has {n_cols} columns")
-    if drive.mode != "pressure":
+    if drive.probe is None:
         return np.zeros(n_cols, dtype=np.int64)
+    if len(drive.probe) != n_cols:
+        raise ValueError(f"PistonDrive.probe names {len(drive.probe)} particles; the drive table has {n_cols} columns")
     where = np.argsort(order)  # position of each original particle in the stored order
     probe = where[np.asarray(drive.probe, dtype=np.int64)]
     if np.any(p.drive[probe] >= 0):

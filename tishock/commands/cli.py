@@ -55,7 +55,7 @@ FLAGS = {"intensity_W_cm2": "--intensity", "D_um": "--D-um", "t_end_ns": "--t-en
          "width_um": "--width-um", "depth_um": "--depth-um", "length_um": "--length-um",
          "extrapolate": "--extrapolate", "out": "--out", "artificial_stress": "--artificial-stress",
          "spall_GPa": "--spall-GPa", "spall": "--spall", "integrator": "--integrator",
-         "reconstruction": "--reconstruction"}
+         "reconstruction": "--reconstruction", "piston_contact": "--piston-contact"}
 
 
 def _in_flags(err: ValueError, options) -> ValueError:
@@ -185,6 +185,9 @@ def build_parser() -> argparse.ArgumentParser:
         dia.add_argument("--reconstruction", choices=["first", "second"], default=None,
                          help="contact states: the particles' own (first order) or extrapolated to the contact with "
                               "limited gradients (second); default the scene's (docs/tradeoffs.md)")
+        dia.add_argument("--piston-contact", choices=["stick", "slip"], default=None,
+                         help="2D: the piston layer holds the driven face (stick) or lets it slide with no shear "
+                              "traction (slip); default the scene's (docs/tension.md)")
         dia.add_argument("--spall", action="store_true",
                          help="the sample fails in tension (spall; off by default, docs/tension.md)")
         dia.add_argument("--spall-GPa", type=_positive_float, default=None,
@@ -280,7 +283,7 @@ def diamond_scene(args):
                        Y_GPa=args.Y_GPa, eos=args.eos, profiles=args.profiles, extrapolate=args.extrapolate,
                        interpolation=args.interpolation, artificial_stress=args.artificial_stress,
                        spall=args.spall or args.spall_GPa is not None, spall_GPa=args.spall_GPa, **extra)
-        for name in ("integrator", "reconstruction"):
+        for name in ("integrator", "reconstruction", "piston_contact"):
             if getattr(args, name) is not None:
                 options[name] = getattr(args, name)
     try:
