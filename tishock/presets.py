@@ -25,9 +25,11 @@ PRESETS = {
                    "meant for a GPU",
         1: {"D_um": 0.05, "precision": "f64"},
         2: {"D_um": 0.25, "precision": "f64"},
-        "cost": {2: "not run by the study: the half slab is 1.22 million particles x 3,220 steps; run "
-                    "alone at 6e12 W/cm^2 (docs/speed.md): step loop 1,049 s (17.5 min) on 2 CPU cores, "
-                    "f64, midpoint integrator, peak memory 908 MiB; Table 1 within 4.2 %"},
+        "cost": {2: "not run by the study: the half slab is 1.22 million particles x 3,205 steps; at "
+                    "6e12 W/cm^2, alone, with the stick face of earlier versions (docs/speed.md): step loop "
+                    "1,049 s (17.5 min) on 2 CPU cores, f64, midpoint integrator, peak memory 908 MiB, Table 1 "
+                    "within 4.2 %; with the slip face (the default, docs/tension.md) Table 1 within 6.0 % "
+                    "(8 ns plastic P), and the 7e12 run reaches 12 ns"},
     },
 }
 
