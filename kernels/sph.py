@@ -683,10 +683,12 @@ class ContactSPH:
                                                                e.dot(dsig_i @ e), e.dot(nb.dsig @ e))
             un, sn = riemann.contact_state_wall(un_i, un_j, sn_i, sn_j, Zi, Zj, wall_i, wall_j, self.traction_drive, s_wall)
             # a free-slip face (piston_contact "slip"): the contact with the sample particle's
-            # mirror image in the face, normal and tangential (below)
+            # mirror image in the face, normal and tangential (below); a pressure drive's wall
+            # already carries its traction and no shear
             slip_wall = False
             ut_w, st_w = ti.cast(0.0, self.real), ti.cast(0.0, self.real)
-            if ti.static(self.cfg.piston_contact == "slip" and self.dim == 2 and self.cfg.strength):
+            if ti.static(self.cfg.piston_contact == "slip" and self.dim == 2 and self.cfg.strength
+                         and not self.traction_drive):
                 slip_wall = wall_i + wall_j > 0.5 and wall_i + wall_j < 1.5
                 if slip_wall:
                     un, sn, ut_w, st_w = self.slip_wall_contact(e, Ui, Uj, sig_i, sig_j, Zi, Zj, Zti, self.s.Zt[j], wall_i)
