@@ -18,6 +18,8 @@ import math
 import numpy as np
 import taichi as ti
 
+from .fields import FieldSet
+
 #: status bit (the solver's own bits are 2 and 4)
 OUT_OF_GRID = 1
 
@@ -43,22 +45,23 @@ class CellGrid:
         self.n_blocks = (self.capacity + _BLOCK - 1) // _BLOCK
         ivec = ti.types.vector(dim, ti.i32)
         vec = ti.types.vector(dim, real)
-        self.cell_of = ti.field(ti.i32, self.n)
-        self.sorted = ti.field(ti.i32, self.n)
-        self.count = ti.field(ti.i32, self.capacity)
-        self.fill = ti.field(ti.i32, self.capacity)
-        self.start = ti.field(ti.i32, self.capacity + 1)
-        self.block_sum = ti.field(ti.i32, self.n_blocks)
-        self.origin = ti.field(vec, ())
-        self.inv_cell = ti.field(real, ())
-        self.cell_size = ti.field(real, ())
-        self.dims = ti.field(ivec, ())
-        self.status = ti.field(ti.i32, ())
-        self.lo = ti.field(vec, ())
-        self.hi = ti.field(vec, ())
+        fs = self.fields = FieldSet()
+        self.cell_of, self.sorted = fs.field(ti.i32, self.n), fs.field(ti.i32, self.n)
+        self.count, self.fill = fs.field(ti.i32, self.capacity), fs.field(ti.i32, self.capacity)
+        self.start = fs.field(ti.i32, self.capacity + 1)
+        self.block_sum = fs.field(ti.i32, self.n_blocks)
+        self.origin, self.lo, self.hi = (fs.field(vec) for _ in range(3))
+        self.inv_cell, self.cell_size = fs.field(real), fs.field(real)
+        self.dims = fs.field(ivec)
+        self.status = fs.field(ti.i32)
+        fs.finalize()
         self.n_cells = 0
 
     # ---- host side -----------------------------------------------------------------------
+    def destroy(self) -> None:
+        """Free the grid's fields."""
+        self.fields.destroy()
+
     def configure(self, lo, hi, cell_size: float) -> None:
         """Lay cells of side >= cell_size over [lo, hi] (periodic x: over one period from lo[0])."""
         lo = np.asarray(lo, dtype=np.float64).reshape(self.dim)
@@ -122,13 +125,15 @@ class CellGrid:
         built grid, and at most `capacity` pairs (an error otherwise, never a silent cut)."""
         if radius > float(self.cell_size[None]):
             raise ValueError(f"radius {radius} is larger than the cell side {float(self.cell_size[None])}")
-        out = ti.field(ti.i32, (capacity, 2))
-        count = ti.field(ti.i32, ())
+        fs = FieldSet()
+        out, count = fs.field(ti.i32, (capacity, 2)), fs.field(ti.i32)
+        fs.finalize()
         self._pairs(x, radius, out, count)
         m = int(count[None])
+        pairs = out.to_numpy()[:m]
+        fs.destroy()
         if m > capacity:
             raise RuntimeError(f"neighbour pair capacity overflow: {m} pairs found, {capacity} allowed")
-        pairs = out.to_numpy()[:m]
         return pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]
 
     # ---- Taichi side ---------------------------------------------------------------------

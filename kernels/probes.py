@@ -4,6 +4,8 @@ that a history sampled at every step reads back one number instead of the whole 
 import numpy as np
 import taichi as ti
 
+from .fields import FieldSet
+
 
 @ti.data_oriented
 class WeightedVelocity:
@@ -16,9 +18,9 @@ class WeightedVelocity:
             raise ValueError(f"WeightedVelocity needs one weight per particle and at least one particle; got "
                              f"{len(indices)} indices and {len(weights)} weights")
         self.k, self.axis = len(indices), int(axis)
-        self.idx = ti.field(ti.i32, self.k)
-        self.w = ti.field(ti.f64, self.k)
-        self.total = ti.field(ti.f64, ())
+        fs = self.fields = FieldSet()
+        self.idx, self.w, self.total = fs.field(ti.i32, self.k), fs.field(ti.f64, self.k), fs.field(ti.f64)
+        fs.finalize()
         self.idx.from_numpy(indices)
         self.w.from_numpy(np.asarray(weights, dtype=np.float64))
 
@@ -28,6 +30,10 @@ class WeightedVelocity:
         ti.loop_config(serialize=True)
         for k in range(self.k):
             self.total[None] += self.w[k] * ti.cast(U[self.idx[k]][self.axis], ti.f64)
+
+    def destroy(self) -> None:
+        """Free the probe's fields."""
+        self.fields.destroy()
 
     def value(self, U) -> float:
         """The weighted sum over the velocity field U (a ParticleState's)."""

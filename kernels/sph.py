@@ -120,6 +120,7 @@ from . import eos as eos_formulas
 from . import riemann, smoothing
 from . import strength as strength_formulas
 from . import tension
+from .fields import FieldSet
 from .grid import CellGrid
 
 #: solver status bits (the grid's is 1)
@@ -213,8 +214,22 @@ class ContactSPH:
             raise ValueError("mirror_x (symmetry planes) is only allowed in 2D and without periodic_x")
         self.axis = config.dim - 1  # the shock (piston) direction: x in 1D, y in 2D
         real = self.real
-        self.mat_eos = ti.Vector.field(N_EOS_PARAMS, real, self.n_mat)
-        self.mat_str = ti.Vector.field(4, real, self.n_mat)  # (G, poisson, constant-poisson flag, Y)
+        table = np.atleast_2d(np.asarray(drive_values, dtype=np.float64))
+        if table.shape[1] < 2:
+            table = np.repeat(table, 2, axis=1)
+        self.n_drive_cols, self.n_drive_t = table.shape
+        fs = self.fields = FieldSet()
+        self.mat_eos = fs.field(ti.types.vector(N_EOS_PARAMS, real), self.n_mat)
+        self.mat_str = fs.field(ti.types.vector(4, real), self.n_mat)  # (G, poisson, constant-poisson flag, Y)
+        self.mat_pmin, self.mat_c2_floor, self.mat_spall = (fs.field(real, self.n_mat) for _ in range(3))
+        self.drive_table = fs.field(real, table.shape)
+        self.drive_probe = fs.field(ti.i32, self.n_drive_cols)
+        self.drive_col_v, self.drive_col_P = (fs.field(real, self.n_drive_cols) for _ in range(2))
+        self.dt_min, self.active_cut, self.u2_max, self.D_max = (fs.field(real) for _ in range(4))
+        self.status, self.bad_particle = fs.field(ti.i32), fs.field(ti.i32)
+        self.sum_real = fs.field(ti.f64)
+        self.sum_vec = fs.field(ti.types.vector(self.dim, ti.f64))
+        fs.finalize()
         eos_params = np.asarray(eos_params, dtype=np.float64)
         padded = np.zeros((self.n_mat, N_EOS_PARAMS))
         padded[:, : eos_params.shape[1]] = eos_params
@@ -223,33 +238,14 @@ class ContactSPH:
         # per material (rows of tension_limits): pressure floor, squared-sound-speed floor
         # (cavitating fluids only) and spall strength (GPa; 1e30: none)
         limits = np.asarray(tension_limits, dtype=np.float64).reshape(self.n_mat, 3)
-        self.mat_pmin = ti.field(real, self.n_mat)
         self.mat_pmin.from_numpy(np.maximum(limits[:, 0], -1e30).astype(_np(real)))
-        self.mat_c2_floor = ti.field(real, self.n_mat)
         self.mat_c2_floor.from_numpy(limits[:, 1].astype(_np(real)))
-        self.mat_spall = ti.field(real, self.n_mat)
         self.mat_spall.from_numpy(np.minimum(limits[:, 2], 1e30).astype(_np(real)))
-        table = np.atleast_2d(np.asarray(drive_values, dtype=np.float64))
-        if table.shape[1] < 2:
-            table = np.repeat(table, 2, axis=1)
-        self.n_drive_cols, self.n_drive_t = table.shape
-        self.drive_table = ti.field(real, table.shape)
         self.drive_table.from_numpy(table.astype(_np(real)))
         self.drive_t0 = float(drive_t0_ns)
         self.drive_inv_dt = 1.0 / float(drive_dt_ns)
-        self.drive_probe = ti.field(ti.i32, self.n_drive_cols)
         self.drive_probe.from_numpy(np.asarray(drive_probe, dtype=np.int32).reshape(self.n_drive_cols))
-        self.drive_col_v = ti.field(real, self.n_drive_cols)
-        self.drive_col_P = ti.field(real, self.n_drive_cols)
         self.traction_drive = config.drive_mode == "pressure"
-        self.dt_min = ti.field(real, ())
-        self.active_cut = ti.field(real, ())
-        self.u2_max = ti.field(real, ())
-        self.D_max = ti.field(real, ())
-        self.status = ti.field(ti.i32, ())
-        self.bad_particle = ti.field(ti.i32, ())
-        self.sum_real = ti.field(ti.f64, ())
-        self.sum_vec = ti.Vector.field(self.dim, ti.f64, ())
         self.grid = CellGrid(self.n, self.dim, grid_capacity, real, config.periodic_x)
         self.support = smoothing.SUPPORT * config.h_factor
         mat = ti.types.matrix(self.dim, self.dim, real)
@@ -962,6 +958,11 @@ class ContactSPH:
             self.sum_real[None] += en
 
     # ---- the solver's face: what the host calls, values returned -----------------------------
+    def destroy(self) -> None:
+        """Free the solver's and its grid's fields (the particle state is its owner's)."""
+        self.fields.destroy()
+        self.grid.destroy()
+
     def check_state(self) -> tuple[int, int]:
         """EoS state, shear modulus and CFL step of every particle, with the loop guard's checks
         (the energy floor is that of the fastest motion measured by the last :meth:`rates_at`;

@@ -9,6 +9,13 @@ kernel that reads it). Units: x um, U km/s, rho g/cm^3, e MJ/kg, P and S GPa, ma
 import numpy as np
 import taichi as ti
 
+from .fields import FieldSet
+
+#: the fields a gather reads of each neighbour j: stored interleaved, so that one neighbour's
+#: state is one or two cache lines rather than one line from each of 14 arrays
+NEIGHBOUR_READ = ("x", "U", "rho", "mass", "P", "S", "D", "cl", "Zt", "kn", "kf", "drive", "mat", "failed",
+                  "gU", "gsig")
+
 #: names of the stored deviator components
 DEVIATOR_NAMES = {1: ("S_xx",), 2: ("S_xx", "S_yy", "S_xy")}
 
@@ -32,7 +39,6 @@ class ParticleState:
         vec = ti.types.vector(dim, real)
         svec = ti.types.vector(self.n_S, real)
         self.vec, self.svec = vec, svec
-        fb = ti.FieldsBuilder()
         # primary state, its copy at the start of the step, and its rates
         self.x, self.U, self.x_n, self.U_n, self.dU = (vec.field() for _ in range(5))
         self.rho, self.e, self.rho_n, self.e_n, self.de, self.theta_dot = (ti.field(real) for _ in range(6))
@@ -54,9 +60,13 @@ class ParticleState:
             self.gU = ti.Matrix.field(dim, dim, real)
             self.gsig = ti.Matrix.field(self.n_S, dim, real)  # as many stress components as deviator ones
             names += ["gU", "gsig"]
-        for name in names:
-            fb.dense(ti.i, self.n).place(getattr(self, name))
-        self._tree = fb.finalize()
+        # two interleaved layouts (arrays of structs): what a gather reads of a neighbour j, and
+        # what the step writes and reads of particle i only
+        neighbour = [k for k in NEIGHBOUR_READ if k in names]
+        self._fields = FieldSet()
+        self._fields.interleave(self.n, [getattr(self, k) for k in neighbour])
+        self._fields.interleave(self.n, [getattr(self, k) for k in names if k not in neighbour])
+        self._fields.finalize()
         self.field_names = tuple(names)
 
     def evolved_names(self) -> list[str]:
@@ -90,5 +100,5 @@ class ParticleState:
         return {name: getattr(self, name).to_numpy() for name in names}
 
     def destroy(self) -> None:
-        """Free the device memory of these fields."""
-        self._tree.destroy()
+        """Free the device memory of these fields (else freed when the state is collected)."""
+        self._fields.destroy()

@@ -100,8 +100,11 @@ def _reset_taichi() -> None:
     """Reset Taichi under the cache lock (it writes the kernels compiled since it started)."""
     import taichi as ti
 
+    from tishock.kernels import fields
+
     with cache_lock():
         ti.reset()
+    fields.new_runtime()
 
 
 def init(arch: str = "auto", precision: str = "f64", threads: int | None = None,
@@ -120,6 +123,8 @@ def init(arch: str = "auto", precision: str = "f64", threads: int | None = None,
         raise ValueError(f"threads={threads!r} is not allowed; give a whole number >= 1")
     import taichi as ti
 
+    from tishock.kernels import fields
+
     real = ti.f64 if precision == "f64" else ti.f32
     n_threads = threads or os.cpu_count() or 1
     common = dict(default_fp=real, default_ip=ti.i32, cpu_max_num_threads=n_threads,
@@ -135,6 +140,7 @@ def init(arch: str = "auto", precision: str = "f64", threads: int | None = None,
     for cand in candidates:
         with cache_lock():
             ti.init(arch=cand, **common)  # resets a running Taichi first (which writes its cache)
+        fields.new_runtime()
         got = _arch_name(ti.lang.impl.current_cfg().arch)
         if arch != "gpu" or got not in ("x64", "arm64"):
             break

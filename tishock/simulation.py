@@ -412,7 +412,10 @@ class Simulation:
         self.solver.measure_motion()  # the loop guard's energy floor is the restored motion's
 
     def close(self) -> None:
+        """Free the particle state's and the solver's fields now (else when the simulation is
+        collected)."""
         self.state.destroy()
+        self.solver.destroy()
 
 
 def _pad_rows(rows) -> np.ndarray:
