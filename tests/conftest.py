@@ -15,7 +15,9 @@ def use_runtime(precision: str = "f64"):
             return rt
     except RuntimeError:
         pass
-    threads = int(os.environ.get("TISHOCK_TEST_THREADS", "0")) or None
+    # under pytest-xdist the cores are shared out between its workers
+    workers = int(os.environ.get("PYTEST_XDIST_WORKER_COUNT", "1"))
+    threads = int(os.environ.get("TISHOCK_TEST_THREADS", "0")) or max(1, (os.cpu_count() or 1) // workers)
     return runtime.init(arch="cpu", precision=precision, threads=threads)
 
 
