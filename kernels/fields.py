@@ -22,6 +22,11 @@ def new_runtime() -> None:
     _generation += 1
 
 
+@ti.kernel
+def _settle():
+    pass
+
+
 class FieldSet:
     """Declare fields (:meth:`field`), then :meth:`finalize` them into one tree; values can be
     written only after that. The tree is freed by :meth:`destroy` or when the set is collected."""
@@ -53,6 +58,9 @@ class FieldSet:
 
     def finalize(self) -> None:
         self._tree = self._builder.finalize()
+        # a kernel launch runs Taichi's checks of the fields made since the last one and forgets
+        # them: a set collected before any kernel ran would otherwise leave freed fields there
+        _settle()
 
     def destroy(self) -> None:
         """Free the fields' memory (the fields are unusable after it); a second call does nothing,

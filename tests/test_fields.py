@@ -18,6 +18,7 @@ def test_simulations_built_one_after_another_leave_no_fields_behind(f64):
     """Three simulations, dropped (garbage-collected) or closed: the count of live trees is back
     where it was after each."""
     mat = get("diamond")
+    gc.collect()  # what earlier tests left behind is not counted
     counts = []
     for close in (False, True, False):
         sim = piston.setup(mat, u_p_kms=1.0, length_um=5.0, D_um=0.5)
