@@ -39,8 +39,7 @@ class FieldSet:
     def field(self, dtype, shape=()):
         """A field of ``dtype`` (a Taichi scalar type, or a vector or matrix type such as
         ``ti.types.vector(2, ti.f64)``) and ``shape`` (an int, a tuple, or () for a scalar)."""
-        if self._tree is not None:
-            raise RuntimeError("a FieldSet takes no new fields once finalized")
+        self._check_open()
         f = dtype.field() if hasattr(dtype, "field") else ti.field(dtype)
         shape = (shape,) if isinstance(shape, int) else tuple(shape)
         if shape:
@@ -52,9 +51,12 @@ class FieldSet:
     def interleave(self, n: int, fields) -> None:
         """Lay out fields made but not placed (``ti.field(dtype)``) along one axis of n, stored
         interleaved (an array of structs: element i of each field side by side)."""
+        self._check_open()
+        self._builder.dense(ti.i, int(n)).place(*fields)
+
+    def _check_open(self) -> None:
         if self._tree is not None:
             raise RuntimeError("a FieldSet takes no new fields once finalized")
-        self._builder.dense(ti.i, int(n)).place(*fields)
 
     def finalize(self) -> None:
         self._tree = self._builder.finalize()
