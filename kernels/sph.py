@@ -666,18 +666,22 @@ class ContactSPH:
             sn_i, sn_j = e.dot(sig_i @ e), e.dot(sig_j @ e)
             dU_i = ti.Vector.zero(self.real, self.dim)
             dsig_i = ti.Matrix.zero(self.real, self.dim, self.dim)
+            piston_pair = wall_i + wall_j > 0.5  # (the wall variants of the contact state only there)
             second = False
             if ti.static(self.second):
                 # first order at a piston and across a shock: a pair closing faster than SHOCK_JUMP of
                 # the longitudinal speed (module docstring)
                 closing = un_i - un_j
-                second = wall_i + wall_j < 0.5 and closing < SHOCK_JUMP * 0.5 * (self.s.cl[i] + self.s.cl[j])
+                second = not piston_pair and closing < SHOCK_JUMP * 0.5 * (self.s.cl[i] + self.s.cl[j])
                 if second:
                     dU_i = own.gU @ d
                     dsig_i = self.stress_matrix(own.gsig @ d)
                     sn_i, sn_j = riemann.characteristic_states(un_i, un_j, sn_i, sn_j, Zi, Zj, e.dot(dU_i), e.dot(nb.dU),
                                                                e.dot(dsig_i @ e), e.dot(nb.dsig @ e))
-            un, sn = riemann.contact_state_wall(un_i, un_j, sn_i, sn_j, Zi, Zj, wall_i, wall_j, self.traction_drive, s_wall)
+            un, sn = riemann.contact_state(un_i, un_j, sn_i, sn_j, Zi, Zj)
+            if piston_pair:
+                un, sn = riemann.contact_state_wall(un_i, un_j, sn_i, sn_j, Zi, Zj, wall_i, wall_j, self.traction_drive,
+                                                    s_wall)
             # a free-slip face (piston_contact "slip"): the contact with the sample particle's
             # mirror image in the face, normal and tangential (below); a pressure drive's wall
             # already carries its traction and no shear
@@ -719,8 +723,10 @@ class ContactSPH:
                                 st_i, st_j = riemann.characteristic_states(ut_i, ut_j, st_i, st_j, Zti, Ztj, tv.dot(dU_i),
                                                                            tv.dot(nb.dU), tv.dot(dsig_i @ e),
                                                                            tv.dot(nb.dsig @ e))
-                        ut, st = riemann.contact_state_wall(ut_i, ut_j, st_i, st_j, Zti, Ztj,
-                                                            wall_i, wall_j, self.traction_drive, 0.0, False)
+                        ut, st = riemann.contact_state(ut_i, ut_j, st_i, st_j, Zti, Ztj)
+                        if piston_pair:
+                            ut, st = riemann.contact_state_wall(ut_i, ut_j, st_i, st_j, Zti, Ztj,
+                                                                wall_i, wall_j, self.traction_drive, 0.0, False)
                     if slip_wall:
                         ut, st = ut_w, st_w
                 U_star += ut * tv
