@@ -9,6 +9,7 @@ import math
 import numpy as np
 import pytest
 
+from conftest import use_runtime
 from tishock import io, pci
 
 E, Z = 7.0, 110.0
@@ -76,6 +77,59 @@ def test_a_wide_weak_front_keeps_the_displacement_rule():
     fronts = pci.find_fronts(y, I, SQRT_LZ)
     assert [f["rule"] for f in fronts] == ["displacement"]
     assert fronts[0]["y_um"] == pytest.approx(EDGE_UM, abs=0.5)
+
+
+@pytest.mark.parametrize("dphi, width_um", [(25.0, 0.8), (40.0, 0.4), (12.0, 2.5)])
+def test_the_ramp_rule_finds_fronts_where_rays_cross(dphi, width_um):
+    """Fronts 0.4-2.5 um wide of 12-40 rad (between the values of the ramp rule's table): rays
+    cross, the pattern rule's fronts lie 1.3-10 um off; rule "ramp" finds one front, by its
+    forward model, within 0.05 um of the middle of the phase step."""
+    y, I = _front_lineout(dphi, width_um)
+    before = [f["y_um"] for f in pci.find_fronts(y, I, SQRT_LZ)]
+    assert max(abs(v - EDGE_UM) for v in before) > 1.0, before
+    fronts = pci.find_fronts(y, I, SQRT_LZ, rule="ramp")
+    assert [f["rule"] for f in fronts] == ["ramp"], fronts
+    assert fronts[0]["y_um"] == pytest.approx(EDGE_UM, abs=0.05)
+
+
+def test_the_ramp_rule_finds_an_sph_columns_two_fronts_within_one_D():
+    """The 1D diamond column at D = 0.25 um (6e12 W/cm^2) at 8 ns, its density laid in a strip of
+    columns and imaged through 300 um along the beam (plane; the fronts' steps ~10 rad over
+    ~2 um: rays cross): rule "ramp" finds the elastic and the plastic front within one D of the
+    particle data's (u at half its jump); the pattern rule's first two lie > 2 um off."""
+    from tishock import diagnostics as dg, exact
+    from tishock.run import hel_velocity_kms
+    from tishock.scenarios import diamond
+
+    use_runtime("f64")
+    D = 0.25
+    sim = diamond.setup(dim=1, D_um=D, intensity_W_cm2=6e12)
+    sim.run(8.0)
+    f = sim.fields()
+    mat = sim.materials[0]
+    el, pl = dg.wave_structure(dg.axis_profile(f), hel_velocity_kms(mat), D,
+                               rho_hel_gcc=float(exact.yielding_hel_state(mat).rho_gcc))
+    xs = D * (np.arange(12) + 0.5)
+    col = f["x"][:, 0]
+    piston = f["drive"] >= 0
+    sample = pci.Sample(np.repeat(xs, len(col)), np.tile(col, len(xs)), np.tile(f["rho"], len(xs)),
+                        np.tile(f["mass"] * D, len(xs)), D, mat.rho0, 1.2, float(xs.mean()), float(col[piston].max()))
+    optics = pci.Optics(geometry="plane", thickness_um=300.0, dx_um=D)
+    image = pci.synthetic_image(sample, (xs.mean() - 0.5 * D, xs.mean() + 0.5 * D, pl.y_um - 25.0, el.y_um + 15.0), optics)
+    I = image.relative.mean(axis=1)
+    delta, beta = pci.optical_constants("C", E)
+    pattern = [g["y_um"] for g in pci.find_fronts(image.y_um, I, SQRT_LZ)[:2]]
+    ramp = pci.find_fronts(image.y_um, I, SQRT_LZ, rule="ramp", beta_over_delta=beta / delta)
+    print("particles", el.y_um, pl.y_um, "pattern", pattern, "ramp", ramp)
+    assert abs(pattern[0] - el.y_um) > 2.0 and abs(pattern[1] - pl.y_um) > 2.0
+    assert [g["rule"] for g in ramp] == ["ramp", "ramp"]
+    assert ramp[0]["y_um"] == pytest.approx(el.y_um, abs=D) and ramp[1]["y_um"] == pytest.approx(pl.y_um, abs=D)
+
+
+def test_a_front_rule_that_does_not_exist_is_refused():
+    y, I = _front_lineout(3.0, 1.0)
+    with pytest.raises(ValueError, match="rule='fit' is not allowed; choose one of pattern, ramp"):
+        pci.find_fronts(y, I, SQRT_LZ, rule="fit")
 
 
 def test_the_ray_crossing_number_of_a_parabolic_phase():

@@ -33,6 +33,9 @@ N_A = 6.02214076e23
 #: the target resolving 0.4 um (FWHM), beam FWHM 600 um at the sample, 1500 um of diamond along it
 E_KEV, DISTANCE_MM, DETECTOR_FWHM_UM, BEAM_FWHM_UM, THICKNESS_UM = 7.0, 110.0, 0.4, 600.0, 1500.0
 GEOMETRIES = ("plane", "axisymmetric")
+#: find_fronts's rules: "pattern" (sharp fronts by their Fresnel pattern, others by the light's
+#: displacement) or "ramp" (the same, with the forward model of finite-width fronts between them)
+FRONT_RULES = ("pattern", "ramp")
 
 
 # ----------------------------------------------------------------------------- optical constants
@@ -170,10 +173,13 @@ def propagate(u, dx_um: float, dy_um: float, E_keV: float, z_mm: float) -> np.nd
     eq. 4-21), U_z = F^-1{F{u} H}, H = exp(-i pi lambda z (fx^2 + fy^2)), on the periodic grid of
     u (ny, nx): the caller pads the field (pad_px) so that nothing wraps around. The transfer
     function is unitary: the mean intensity is kept."""
-    lam_um = wavelength_nm(E_keV) * 1e-3
+    return propagate_lambda_z(u, dx_um, dy_um, wavelength_nm(E_keV) * 1e-3 * z_mm * 1e3)
+
+
+def propagate_lambda_z(u, dx_um: float, dy_um: float, lambda_z_um2: float) -> np.ndarray:
+    """propagate, given the product lambda z (um^2) alone (on which the Fresnel pattern depends)."""
     fy, fx = _frequencies(np.shape(u), dx_um, dy_um)
-    H = np.exp(-1j * math.pi * lam_um * z_mm * 1e3 * (fx ** 2 + fy ** 2))
-    return np.fft.ifft2(np.fft.fft2(u) * H)
+    return np.fft.ifft2(np.fft.fft2(u) * np.exp(-1j * math.pi * lambda_z_um2 * (fx ** 2 + fy ** 2)))
 
 
 def pad_px(E_keV: float, z_mm: float, d_um: float) -> int:
@@ -561,14 +567,195 @@ def find_sharp_fronts(y_um, I, sqrt_lambda_z_um: float, detector_fwhm_um: float 
     return sorted(kept, key=lambda f: -f["y_um"])
 
 
+def erf(x):
+    """The error function, |error| < 1.5e-7 (Abramowitz & Stegun, Handbook of Mathematical
+    Functions (1964), 7.1.26), on numpy arrays."""
+    x = np.asarray(x, float)
+    t = 1.0 / (1.0 + 0.3275911 * np.abs(x))
+    poly = t * (0.254829592 + t * (-0.284496736 + t * (1.421413741 + t * (-1.453152027 + t * 1.061405429))))
+    return np.sign(x) * (1.0 - poly * np.exp(-x * x))
+
+
+#: the narrowest ramp the fit may take (um): a sharper one is a step on any detector
+MIN_RAMP_WIDTH_UM = 0.01
+#: the fit's bound on ln w (um) and ln dphi (rad): 8 mm, 3000 rad
+LN_MAX_RAMP = 8.0
+#: the ramp rule's starting table: half-widths w (um) and phase steps (rad) of one front
+RAMP_WIDTHS_UM = (0.2, 0.3, 0.5, 0.7, 1.0, 1.5, 2.0, 3.0, 4.5, 6.0)
+RAMP_STEPS_RAD = (2.0, 3.0, 5.0, 7.0, 10.0, 15.0, 20.0, 30.0, 45.0, 60.0, 90.0, 135.0, 200.0, 300.0)
+#: at most this many ramp fronts are fitted together, tried from this many candidates, until the
+#: residual is below RAMP_DONE
+MAX_RAMP_FRONTS, RAMP_CANDIDATES, RAMP_DONE = 3, 6, 1e-3
+#: a fitted front wider than this (um, twice the table's widest) is a smooth background, no front
+MAX_RAMP_WIDTH_UM = 12.0
+#: a further front is kept only if the joint fit with it leaves at most this fraction of the
+#: residual without it
+RAMP_GAIN = 0.5
+#: the joint ramp fit must leave less than this fraction of the fitted span's variance (measured,
+#: docs/pci.md: < 2e-3 for one front of any width and step in the tables, 0.016-0.04 for the two
+#: fronts of 1D SPH columns at D = 0.25 and 1 um); otherwise the displacement rule is used
+MAX_RAMP_RESIDUAL = 0.05
+
+
+def _fft_length(n: int) -> int:
+    """The smallest 2^a 3^b 5^c >= n with a >= 1 (a length the FFT takes fast)."""
+    best = 2 ** math.ceil(math.log2(max(n, 2)))
+    p5 = 1
+    while p5 < best:
+        p35 = p5
+        while p35 < best:
+            m = p35 * 2 ** max(math.ceil(math.log2(n / p35)), 1)
+            best = min(best, m)
+            p35 *= 3
+        p5 *= 5
+    return best
+
+
+def ramp_intensity(y_um, fronts, level: float, lambda_z_um2: float, blur_fwhm_um: float,
+                   beta_over_delta: float) -> np.ndarray:
+    """The relative intensity on the uniform grid y_um behind fronts [(y_k, w_k, dphi_k)] moving
+    toward +y: the phase phi(y) = sum_k dphi_k (S_k - 1), S_k = (1 + erf((y - y_k) / w_k)) / 2
+    (0 ahead of every front, the denser material behind each one dphi_k lower), the amplitude
+    exp((beta/delta) phi) with it, propagated by propagate_lambda_z on the grid padded by
+    lambda z / (2 dy) on each side (its seam blended, periodic_join), blurred (Gaussian of
+    blur_fwhm_um), times the level. Exact for such fronts at any width and step: rays may cross,
+    the Fresnel pattern and the deflected light are both in it."""
+    y = np.asarray(y_um, float)
+    dy = float(y[1] - y[0])
+    total = _fft_length(len(y) + 2 * int(math.ceil(lambda_z_um2 / (2.0 * dy * dy))))
+    pad = (total - len(y)) // 2
+    yy = y[0] + dy * np.arange(-pad, total - pad)
+    phi = np.zeros_like(yy)
+    for y_k, w_k, dphi_k in fronts:
+        phi -= dphi_k * 0.5 * (1.0 - erf((yy - y_k) / max(w_k, MIN_RAMP_WIDTH_UM)))
+    u = np.exp(periodic_join(phi[:, None], pad // 2, 0) * (1j + beta_over_delta))
+    I = gaussian_blur(np.abs(propagate_lambda_z(u, 1.0, dy, lambda_z_um2)) ** 2, 1.0, dy, blur_fwhm_um)[:, 0]
+    return level * I[pad:pad + len(y)]
+
+
+def _ramp_candidates(y, I, half_um: float, lambda_z_um2: float, blur_fwhm_um: float, beta_over_delta: float,
+                     starts: int = 3) -> list[tuple[float, float, list[tuple[float, float]]]]:
+    """[(residual, y_k, [(w, dphi), ...])]: one front matched to the lineout over +-half_um about
+    each sample, for every (w, dphi) of the tables (the pattern of a front at the window's middle,
+    shifted: one propagation per entry), at each local minimum along y of the best match, with
+    the `starts` best entries there (the match has several minima in dphi); best first. The
+    residual is the fraction of the window's variance left by the fitted level."""
+    dy = float(y[1] - y[0])
+    n = int(round(half_um / dy))
+    if len(y) < 2 * n + 3:
+        return []
+    windows = np.lib.stride_tricks.sliding_window_view(I, 2 * n + 1)
+    var = np.maximum(np.sum((windows - windows.mean(axis=1, keepdims=True)) ** 2, axis=1), 1e-300)
+    ys = dy * np.arange(-n, n + 1)
+    table = [(w, dphi) for w in RAMP_WIDTHS_UM for dphi in RAMP_STEPS_RAD]
+    R = np.empty((len(table), len(windows)))
+    for t, (w, dphi) in enumerate(table):
+        T = ramp_intensity(ys, [(0.0, w, dphi)], 1.0, lambda_z_um2, blur_fwhm_um, beta_over_delta)
+        c = windows @ T / (T @ T)
+        R[t] = np.sum((windows - c[:, None] * T) ** 2, axis=1) / var
+    best = R.min(axis=0)
+    k = np.flatnonzero((best[1:-1] <= best[:-2]) & (best[1:-1] < best[2:])) + 1
+    return sorted((float(best[i]), float(y[i + n]), [table[t] for t in np.argsort(R[:, i])[:starts]]) for i in k)
+
+
+def fit_ramp_fronts(y_um, I, fronts, lambda_z_um2: float, blur_fwhm_um: float, beta_over_delta: float,
+                    iterations: int = 25) -> tuple[list[tuple[float, float, float]], float, float]:
+    """(fronts, level, residual): ramp_intensity fitted to the lineout I over y_um from the
+    starting fronts [(y_k, w_k, dphi_k)], every front's position, ln w and ln dphi and the level
+    together (Levenberg-Marquardt, forward-difference Jacobian). The residual is the fraction of
+    the lineout's variance left unexplained."""
+    y, d = np.asarray(y_um, float), np.asarray(I, float)
+    var = float(np.sum((d - d.mean()) ** 2))
+
+    def unpack(q):
+        return [(q[3 * k], math.exp(min(q[3 * k + 1], LN_MAX_RAMP)), math.exp(min(q[3 * k + 2], LN_MAX_RAMP)))
+                for k in range(len(fronts))], q[-1]
+
+    def model(q):
+        f, level = unpack(q)
+        return ramp_intensity(y, f, level, lambda_z_um2, blur_fwhm_um, beta_over_delta)
+
+    q = np.array([v for y_k, w_k, p_k in fronts for v in (y_k, math.log(w_k), math.log(p_k))]
+                 + [float(np.median(d[y >= y[-1] - 0.1 * (y[-1] - y[0])]))])
+    m = model(q)
+    r = d - m
+    cost, damping, h = float(r @ r), 1e-2, 1e-3
+    for _ in range(iterations):
+        J = np.stack([(model(q + h * e) - m) / h for e in np.eye(len(q))], axis=1)
+        H = J.T @ J
+        trial = q + np.linalg.solve(H + damping * np.diag(np.diag(H) + 1e-12), J.T @ r)
+        m2 = model(trial)
+        cost2 = float(np.sum((d - m2) ** 2))
+        if cost2 < cost:
+            converged = cost - cost2 < 1e-6 * cost
+            q, m, r, cost, damping = trial, m2, d - m2, cost2, damping * 0.3
+            if converged:
+                break
+        else:
+            damping *= 10.0
+            if damping > 1e8:
+                break
+    f, level = unpack(q)
+    return f, float(level), cost / var
+
+
+def find_ramp_fronts(y_um, I, sqrt_lambda_z_um: float, detector_fwhm_um: float = DETECTOR_FWHM_UM,
+                     beta_over_delta: float | None = None) -> tuple[list[dict], float]:
+    """Fronts of finite width w and any phase step (the ramp rule, docs/pci.md), where rays cross
+    and neither the sharp-front pattern nor the displacement holds: the lineout fitted by the
+    forward model ramp_intensity of a few fronts together. The candidates come from one front
+    matched along the lineout (_ramp_candidates, windows of +-EDGE_HALF_WINDOW sqrt(lambda z));
+    the best one is fitted, and each next candidate (of the RAMP_CANDIDATES best, none within 3 w
+    of a better one; each fitted from its two best entries of the table) is added if the joint
+    fit with it leaves at most RAMP_GAIN of the residual without it and no front of the fit is
+    wider than MAX_RAMP_WIDTH_UM, up to MAX_RAMP_FRONTS or a residual below RAMP_DONE. The fit
+    spans the whole lineout. beta_over_delta: the material's (default carbon at 7 keV). Returns ([{"y_um",
+    "width_um", "phase_step_rad", "rule": "ramp"}], residual), largest y first; ([], inf) when
+    no candidate is found."""
+    y, I = np.asarray(y_um, float), np.asarray(I, float)
+    if beta_over_delta is None:
+        delta, beta = optical_constants("C", E_KEV)
+        beta_over_delta = beta / delta
+    dy = float(y[1] - y[0])
+    lz = sqrt_lambda_z_um ** 2
+    blur = math.sqrt(detector_fwhm_um ** 2 + 8.0 * math.log(2.0) * dy ** 2 / 12.0)  # the pixel's width too
+    half = EDGE_HALF_WINDOW * sqrt_lambda_z_um
+    distinct = []  # the candidates, none within 3 w of a better one
+    for _, y_c, starts in _ramp_candidates(y, I, half, lz, blur, beta_over_delta, starts=2):
+        if all(abs(y_c - y_d) >= 3.0 * max(starts[0][0], w_d) for y_d, w_d, _ in distinct):
+            distinct.append((y_c, starts[0][0], starts))
+    kept, residual = [], math.inf
+    for y_c, _, starts in distinct[:RAMP_CANDIDATES]:
+        if len(kept) == MAX_RAMP_FRONTS or residual < RAMP_DONE:
+            break
+        fronts, r_with = min((fit_ramp_fronts(y, I, kept + [(y_c, w, dphi)], lz, blur, beta_over_delta)[::2]
+                              for w, dphi in starts), key=lambda fit: fit[1])
+        if r_with <= RAMP_GAIN * residual and all(w_k <= MAX_RAMP_WIDTH_UM for _, w_k, _ in fronts):
+            kept, residual = fronts, r_with
+    return ([{"y_um": float(y_k), "width_um": float(w_k), "phase_step_rad": float(p_k), "rule": "ramp"}
+             for y_k, w_k, p_k in sorted(kept, key=lambda f: -f[0])], residual)
+
+
+def front_rule_text(rule: str) -> str:
+    """The words a fronts file gives for find_fronts's rule."""
+    ramp = "then finite-width fronts by their fitted forward model (rule ramp), " if rule == "ramp" else ""
+    return (f"pci.find_fronts: sharp fronts by their Fresnel pattern (rule edge), {ramp}others at the source of the "
+            "light's displacement peaks (rule displacement) (docs/pci.md)")
+
+
 def find_fronts(y_um, I, sqrt_lambda_z_um: float, min_prominence_um: float = MIN_PROMINENCE_UM,
-                detector_fwhm_um: float = DETECTOR_FWHM_UM) -> list[dict]:
+                detector_fwhm_um: float = DETECTOR_FWHM_UM, rule: str = "pattern",
+                beta_over_delta: float | None = None) -> list[dict]:
     """Fronts in a lineout along y (the shock moving toward +y), from the undisturbed side back,
-    by two rules (docs/pci.md):
+    by three rules (docs/pci.md):
 
     - sharp fronts (find_sharp_fronts): fronts much narrower than sqrt(lambda z), found by their
       Fresnel pattern, at the edge (``"rule": "edge"``);
-    - refraction: each peak of the displacement E(Y) (displacement_um, level from the last
+    - with rule "ramp", where there is none: fronts of finite width (find_ramp_fronts, the
+      forward model of a few fronts fitted together; beta_over_delta the material's, default
+      carbon at 7 keV), when the fit leaves less than MAX_RAMP_RESIDUAL of the variance
+      (``"rule": "ramp"``, at the middle of each front's phase step; 10-40 s a lineout);
+    - else refraction: each peak of the displacement E(Y) (displacement_um, level from the last
       4 sqrt(lambda z)) that stands min_prominence_um above its surroundings is a front at its
       source y0 = Y - E(Y), the steepest point of the projected density (``"rule":
       "displacement"``), unless it lies within the fit window (EDGE_HALF_WINDOW sqrt(lambda z))
@@ -579,7 +766,13 @@ def find_fronts(y_um, I, sqrt_lambda_z_um: float, min_prominence_um: float = MIN
     front is measured (docs/pci.md). Returns [{"y_um", "detector_y_um", "displacement_um",
     "rule", ...}], largest y first; an edge's detector_y_um is its y (no displacement)."""
     y, I = np.asarray(y_um, float), np.asarray(I, float)
+    if rule not in FRONT_RULES:
+        raise ValueError(f"rule={rule!r} is not allowed; choose one of {', '.join(FRONT_RULES)}")
     sharp = find_sharp_fronts(y, I, sqrt_lambda_z_um, detector_fwhm_um)
+    if rule == "ramp" and not sharp:
+        ramp, residual = find_ramp_fronts(y, I, sqrt_lambda_z_um, detector_fwhm_um, beta_over_delta)
+        if ramp and residual < MAX_RAMP_RESIDUAL:
+            return [{**f, "detector_y_um": f["y_um"], "displacement_um": 0.0, "residual": residual} for f in ramp]
     E = displacement_um(y, I / np.prod([f["pattern"] for f in sharp], axis=0), 4.0 * sqrt_lambda_z_um)
     reach = EDGE_HALF_WINDOW * sqrt_lambda_z_um
     fronts = [{"y_um": f["y_um"], "detector_y_um": f["y_um"], "displacement_um": 0.0, "rule": "edge",

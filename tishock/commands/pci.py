@@ -59,6 +59,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--material", default="C", help="chemical formula for delta, beta (default C)")
     p.add_argument("--bandwidth", type=_nonnegative, default=0.0, help="relative FWHM of the spectrum (default 0)")
     p.add_argument("--beam-fwhm-um", type=_positive, default=pci.BEAM_FWHM_UM)
+    p.add_argument("--front-rule", choices=pci.FRONT_RULES, default="pattern",
+                   help="fronts by their Fresnel pattern and the light's displacement (default), or 'ramp': "
+                        "the forward model of finite-width fronts too, where rays cross (docs/pci.md; slower)")
     p.add_argument("--detector-fwhm-um", type=_positive, default=pci.DETECTOR_FWHM_UM)
     p.add_argument("--dy-um", type=_positive, default=0.05, help="grid spacing along y (default 0.05)")
     p.add_argument("--dx-um", type=_positive, default=0.25,
@@ -187,17 +190,20 @@ def main(argv=None) -> int:
         return 2
     out = run / "pci"
     fresnel = math.sqrt(pci.wavelength_nm(optics.E_keV) * 1e-3 * optics.z_mm * 1e3)
+    delta, beta = pci.optical_constants(optics.material, optics.E_keV)
     report, rows = [], []
     for t_ns, sample, window in jobs:
         image = pci.synthetic_image(sample, window, optics)
         I = pci.lineout(image.relative, image.x_um, sample.axis_x_um, args.band_um)
-        found = pci.find_fronts(image.y_um, I, fresnel, detector_fwhm_um=optics.detector_fwhm_um)
+        found = pci.find_fronts(image.y_um, I, fresnel, detector_fwhm_um=optics.detector_fwhm_um, rule=args.front_rule,
+                                beta_over_delta=beta / delta)
         crossing = pci.ray_crossing_number(image.y_um, pci.lineout(image.phase_rad, image.x_um, sample.axis_x_um,
                                                                    args.band_um), fresnel ** 2)
         if crossing > 1.0:
             print(f"tishock pci: warning: t = {t_ns:g} ns: rays cross (ray-crossing number {crossing:.1f} > 1; "
                   f"{optics.geometry} geometry): the displacement rule's fronts may be off by several um "
-                  "(docs/pci.md, the front rule's limits)", file=sys.stderr)
+                  + ("" if args.front_rule == "ramp" else "; --front-rule ramp fits the fronts' forward model ")
+                  + "(docs/pci.md, the front rule's limits)", file=sys.stderr)
         particles = _particle_fronts(run, t_ns)
         name = f"pci_{t_ns:g}ns"
         pci.write_detector_png(out / f"{name}.png", pci.square_pixels(image.relative, optics.dx_um, optics.dy_um),
@@ -215,13 +221,11 @@ def main(argv=None) -> int:
         rows.append((f"t = {t_ns:g} ns (orange: image fronts; dashed: particle data)", image.y_um, I, found, particles))
         print(f"t = {t_ns:g} ns: fronts in the image at " + (", ".join(f"{f['y_um']:.2f}" for f in found) or "none")
               + f" um; particle data: elastic {particles['elastic']}, plastic {particles['plastic']}")
-    delta, beta = pci.optical_constants(optics.material, optics.E_keV)
     io.write_json_atomic(out / "fronts.json", {
         "optics": {**optics.__dict__, "delta_per_rho_cm3_g": delta, "beta_per_rho_cm3_g": beta,
                    "mu_per_rho_cm2_g": pci.mu_per_rho_cm2_g(beta, optics.E_keV), "sqrt_lambda_z_um": fresnel,
                    "band_um": args.band_um, "counts_per_unit": pci.COUNTS_PER_UNIT},
-        "rule": "pci.find_fronts: sharp fronts by their Fresnel pattern (rule edge), others at the source of the "
-                "light's displacement peaks (rule displacement) (docs/pci.md)",
+        "rule": pci.front_rule_text(args.front_rule),
         "times": report})
     plot_lineouts(out / "lineouts.png", rows)
     print(f"wrote {out}")

@@ -48,6 +48,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--y0-um", type=float, default=0.0, help="y of the bottom row's centre (default 0)")
     p.add_argument("--distance-mm", type=_positive, default=pci.DISTANCE_MM, help="sample to detector (default 110)")
     p.add_argument("--energy-keV", type=_positive, default=pci.E_KEV, help="photon energy (default 7)")
+    p.add_argument("--front-rule", choices=pci.FRONT_RULES, default="pattern",
+                   help="fronts by their Fresnel pattern and the light's displacement (default), or 'ramp': "
+                        "the forward model of finite-width fronts too, where rays cross (docs/pci.md; slower)")
     p.add_argument("--detector-fwhm-um", type=_positive, default=pci.DETECTOR_FWHM_UM,
                    help="the detector's resolution (FWHM, default 0.4), for the sharp-front model")
     p.add_argument("--out", default=None, help="output folder (default: next to IMAGE, <stem>_pci)")
@@ -95,7 +98,9 @@ def main(argv=None) -> int:
         print(f"tishock pci-image: error: {err}", file=sys.stderr)
         return 2
     fresnel = math.sqrt(pci.wavelength_nm(args.energy_keV) * 1e-3 * args.distance_mm * 1e3)
-    found = pci.find_fronts(y, I, fresnel, detector_fwhm_um=args.detector_fwhm_um)
+    delta, beta = pci.optical_constants("C", args.energy_keV)  # the ramp rule's absorption: diamond's
+    found = pci.find_fronts(y, I, fresnel, detector_fwhm_um=args.detector_fwhm_um, rule=args.front_rule,
+                            beta_over_delta=beta / delta)
     out = Path(args.out) if args.out else Path(args.image).with_name(Path(args.image).stem + "_pci")
     write_lineout_csv(out / "lineout.csv", y, I, pci.displacement_um(y, I, 4.0 * fresnel))
     plot_lineouts(out / "lineout.png", [(f"{Path(args.image).name} (orange: fronts found)", y, I, found,
@@ -105,8 +110,7 @@ def main(argv=None) -> int:
         "pixel_um": pixel, "axis_x_um": centre, "band_um": args.band_um, "y0_um": args.y0_um,
         "distance_mm": args.distance_mm, "energy_keV": args.energy_keV, "sqrt_lambda_z_um": fresnel,
         "detector_fwhm_um": args.detector_fwhm_um,
-        "rule": "pci.find_fronts: sharp fronts by their Fresnel pattern (rule edge), others at the source of the "
-                "light's displacement peaks (rule displacement) (docs/pci.md)",
+        "rule": pci.front_rule_text(args.front_rule),
         "fronts": found})
     print("fronts at " + (", ".join(f"{f['y_um']:.2f}" for f in found) or "none") + f" um; wrote {out}")
     return 0
