@@ -11,6 +11,7 @@ import textwrap
 import numpy as np
 import pytest
 
+from conftest import use_runtime
 from tishock import io
 from tishock.io import scene_toml
 from tishock.run import CHECKPOINT, SceneRun, prepare_run_dir, resume_scene, run_scene
@@ -39,12 +40,20 @@ def _poison_after(sim, t_ns, quantity, value, particle):
     sim.step = poisoned
 
 
+@pytest.fixture(scope="module")
+def unpoisoned_summary(tmp_path_factory):
+    """The summary of the scene run without interference (made once for the guard tests)."""
+    use_runtime("f64")
+    return _scene_run(tmp_path_factory.mktemp("guards"), "ref")[1].run(render=False)
+
+
 @pytest.mark.parametrize("quantity, value, words", [
     ("e", float("nan"), "internal energy e = nan"),
     ("e", -5.0, "internal energy e = -5"),
     ("rho", -1.0, "density rho = -1"),
 ])
-def test_guard_names_step_time_particle_quantity_and_keeps_the_checkpoint(f64, tmp_path, quantity, value, words):
+def test_guard_names_step_time_particle_quantity_and_keeps_the_checkpoint(unpoisoned_summary, f64, tmp_path, quantity,
+                                                                           value, words):
     sim, job = _scene_run(tmp_path)
     k = sim.n_drive + 40  # a sample particle behind the shock
     _poison_after(sim, 1.45, quantity, value, k)
@@ -58,8 +67,7 @@ def test_guard_names_step_time_particle_quantity_and_keeps_the_checkpoint(f64, t
     assert not (job.out / "summary.json").exists()
     # the stop was caused from outside: resumed, the run finishes and matches an unpoisoned run
     resumed = resume_scene(job.out, diamond.setup_file, render=False, log=lambda *a: None)
-    _, ref = _scene_run(tmp_path, "ref")
-    assert resumed == ref.run(render=False)
+    assert resumed == unpoisoned_summary
 
 
 def test_guard_stops_a_collapsing_time_step(f64):
