@@ -65,6 +65,10 @@ def test_guard_names_step_time_particle_quantity_and_keeps_the_checkpoint(unpois
     with np.load(job.out / CHECKPOINT) as ck:
         assert float(ck["sim_t_ns"]) == pytest.approx(1.0)
     assert not (job.out / "summary.json").exists()
+    # what the run measured until it stopped is written (the fronts every 0.1 ns up to the stop)
+    assert "what was measured until then is in fronts.csv, gauges.csv" in msg
+    fronts = io.read_fronts(job.out / "fronts.csv")
+    assert 1.35 < fronts["t_ns"][-1] <= 1.45 + 1e-9 and len(fronts["t_ns"]) > 10
     # the stop was caused from outside: resumed, the run finishes and matches an unpoisoned run
     resumed = resume_scene(job.out, diamond.setup_file, render=False, log=lambda *a: None)
     assert resumed == unpoisoned_summary

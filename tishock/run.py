@@ -288,7 +288,9 @@ class SceneRun:
                 except SimulationError as err:
                     have = (f"the last good checkpoint (t = {last_ck:.3f} ns) is {self.out / CHECKPOINT}"
                             if (self.out / CHECKPOINT).exists() else "no checkpoint was written yet")
-                    raise SimulationError(f"{err}. The run stopped; frames and {have}.") from None
+                    written = ", ".join(p.name for p in self.write_histories())
+                    raise SimulationError(f"{err}. The run stopped; frames and {have}; what was measured until "
+                                          f"then is in {written}.") from None
                 fields = sim.fields()
                 prof = axis_profile(sim, fields)
                 self.gauges.record(sim.t_ns, prof, fields)
@@ -319,17 +321,28 @@ class SceneRun:
                 signal.signal(sig, handler)
         return self.finish(render)
 
+    def write_histories(self) -> list[Path]:
+        """fronts.csv, gauges.csv and (with a rear free surface) free_surface.csv of what the run
+        has measured so far; returns their paths."""
+        rows = np.array(self.rows, dtype=np.float64).reshape(-1, 3)
+        paths = [self.out / "fronts.csv", self.out / "gauges.csv"]
+        io.write_fronts(paths[0], rows[:, 0], rows[:, 1], rows[:, 2])
+        io.write_gauges(paths[1], self.gauges.rows)
+        if self.free_surface is not None:
+            fs = np.array(self.free_surface.rows, dtype=np.float64).reshape(-1, 2)
+            paths.append(self.out / "free_surface.csv")
+            io.write_free_surface(paths[2], fs[:, 0], fs[:, 1])
+        return paths
+
     def finish(self, render: bool) -> dict:
         sim = self.sim
+        self.write_histories()
         rows = np.array(self.rows, dtype=np.float64).reshape(-1, 3)
         t_arr, y_el, y_pl = rows[:, 0], rows[:, 1], rows[:, 2]
-        io.write_fronts(self.out / "fronts.csv", t_arr, y_el, y_pl)
-        io.write_gauges(self.out / "gauges.csv", self.gauges.rows)
         summary = summarize(self.scene, sim, t_arr, y_el, y_pl, self.states)
         summary["books"] = books_summary(self.books0, sim.energy_books(), self.energy_scale)
         if self.free_surface is not None:
             fs = np.array(self.free_surface.rows, dtype=np.float64).reshape(-1, 2)
-            io.write_free_surface(self.out / "free_surface.csv", fs[:, 0], fs[:, 1])
             summary["free_surface"] = dg.free_surface_summary(fs[:, 0], fs[:, 1], sim.materials[0], self.u_hel,
                                                               summary["speeds"]["elastic_kms"])
         if sim.state.spall:
