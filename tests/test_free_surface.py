@@ -99,6 +99,12 @@ def test_summary_of_a_synthetic_history():
     assert s["elastic_arrival_ns"] == pytest.approx(4.0) and s["plastic_arrival_ns"] == pytest.approx(6.0)
     assert s["u_fs_elastic_kms"] == pytest.approx(2.6) and s["u_fs_max_kms"] == pytest.approx(5.0)
     assert s["sigma_HEL_GPa"] == pytest.approx(0.5 * mat.rho0 * 19.0 * 2.6)
+    # a precursor alone that decays after the drive (no plastic arrival): its level is its top,
+    # not the middle of the history (which lies on the decay)
+    decaying = np.where(t >= 4.0, 2.6 * np.clip(1.0 - (t - 5.0) / 5.0, 0.0, 1.0), 0.0)
+    lone = dg.free_surface_summary(t, decaying, mat, 1.3, V_elastic_kms=19.0)
+    assert lone["plastic_arrival_ns"] is None
+    assert lone["u_fs_elastic_kms"] == pytest.approx(2.6)
     quiet = dg.free_surface_summary(t, np.zeros_like(t), mat, 1.3)
     assert all(v is None for k, v in quiet.items() if k != "u_fs_max_kms")
     hydro = dg.free_surface_summary(t, np.where(t >= 5.0, 4.0, 0.0), mat, 0.0)
