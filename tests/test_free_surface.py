@@ -90,6 +90,19 @@ def test_a_trimmed_sample_has_no_free_surface(tmp_path):
     assert "free_surface" not in json.loads((out / "summary.json").read_text())
 
 
+def test_the_precursor_speed_stops_at_the_rear_face():
+    """A precursor at 19 km/s meets the rear face (200 um) at 10 ns; after that the front rule
+    finds the moving face and then the reflected wave (here at 181 um, 18 ns): none of it enters
+    the fit (it read 11 km/s for the 210 um 2D run when the reflected wave did)."""
+    t = np.arange(1.0, 20.0, 0.5)
+    y = 19.0 * t + 10.0
+    y[t >= 10.0] = 200.0 + 2.0 * (t[t >= 10.0] - 10.0)
+    y[t >= 18.0] = 181.0
+    assert dg.precursor_speed_kms(t, y, 200.0, 1.0) == pytest.approx(19.0, rel=1e-6)
+    assert dg.precursor_speed_kms(t[t < 9.0], y[t < 9.0], None, 1.0) == pytest.approx(19.0, rel=1e-6)
+    assert dg.precursor_speed_kms(t[:2], y[:2], 200.0, 1.0) is None
+
+
 def test_summary_of_a_synthetic_history():
     """A two-step history with known levels and times, and the cases without a wave or strength."""
     mat = materials.get("diamond")

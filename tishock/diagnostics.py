@@ -86,6 +86,20 @@ def fit_speed(t_ns, y_um) -> tuple[float, float]:
     return float(coef[0]), err
 
 
+def precursor_speed_kms(t_ns, y_el_um, rear_face_um: float | None, D_um: float) -> float | None:
+    """The elastic precursor's speed: fit_speed over the samples where it exists, before it first
+    comes within 10 D of the rear free surface (rear_face_um; None: no rear face). After it has
+    met the face, what the front rule finds is the moving face or the reflected wave, no longer
+    the precursor. None with fewer than three such samples."""
+    t, y = np.asarray(t_ns, dtype=np.float64), np.asarray(y_el_um, dtype=np.float64)
+    travelling = np.isfinite(y)
+    if rear_face_um is not None:
+        reached = np.flatnonzero(travelling & (y >= rear_face_um - 10.0 * D_um))
+        if len(reached):
+            travelling[reached[0]:] = False
+    return fit_speed(t[travelling], y[travelling])[0] if np.count_nonzero(travelling) >= 3 else None
+
+
 def window_mean(y_um: np.ndarray, q: np.ndarray, lo_um: float, hi_um: float) -> float:
     """Mean of q over the particles with lo <= y <= hi (a plateau state)."""
     m = (y_um >= lo_um) & (y_um <= hi_um)

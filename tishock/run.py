@@ -412,11 +412,7 @@ def summarize(scene, sim, t, y_el, y_pl, states) -> dict:
     V_el = dg.local_speeds(t, y_el)
     V_pl = dg.local_speeds(t, y_pl)
     have_el = np.isfinite(y_el)
-    travelling = have_el.copy()  # the precursor before it meets the rear free surface (10 D short of it)
-    if scene.rear_face_um is not None:
-        travelling &= y_el < scene.rear_face_um - 10 * scene.D_um
-    elastic_speed = (dg.fit_speed(t[travelling], y_el[travelling])[0] if np.count_nonzero(travelling) >= 3
-                     else None)
+    elastic_speed = dg.precursor_speed_kms(t, y_el, scene.rear_face_um, scene.D_um)
     existed = np.flatnonzero(np.isfinite(y_pl))
     vanish = None
     if len(existed) and existed[-1] < len(t) - 1 and np.any(have_el[existed[-1] + 1:]):
