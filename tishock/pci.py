@@ -523,6 +523,12 @@ MIN_EDGE_STEP = 0.05
 EDGE_HALF_WINDOW = 2.0
 
 
+def lineout_blur_fwhm_um(detector_fwhm_um: float, dy_um: float) -> float:
+    """The FWHM of the blur a lineout of spacing dy shows: the detector's Gaussian and a pixel's
+    width (a box of dy, variance dy^2 / 12) added in variance."""
+    return math.sqrt(detector_fwhm_um ** 2 + 8.0 * math.log(2.0) * dy_um ** 2 / 12.0)
+
+
 def find_sharp_fronts(y_um, I, sqrt_lambda_z_um: float, detector_fwhm_um: float = DETECTOR_FWHM_UM) -> list[dict]:
     """Sharp fronts (much narrower than sqrt(lambda z)) in a lineout, by their Fresnel pattern
     (fit_sharp_front) rather than a geometric displacement, which they do not have: the light
@@ -542,8 +548,7 @@ def find_sharp_fronts(y_um, I, sqrt_lambda_z_um: float, detector_fwhm_um: float 
     n = int(round(half / dy))
     if len(y) < 2 * n + 3:
         return []
-    sigma2 = (detector_fwhm_um / math.sqrt(8.0 * math.log(2.0))) ** 2 + dy ** 2 / 12.0
-    model = EdgeModel.build(sqrt_lambda_z_um ** 2, math.sqrt(8.0 * math.log(2.0) * sigma2), float(y[-1] - y[0]) + dy)
+    model = EdgeModel.build(sqrt_lambda_z_um ** 2, lineout_blur_fwhm_um(detector_fwhm_um, dy), float(y[-1] - y[0]) + dy)
     windows = [slice(j - n, j + n + 1) for j in range(n, len(y) - n)]
     lin = np.array([fit_sharp_front(y[w], I[w], y[j], model, iterations=0)[0] for j, w in zip(range(n, len(y) - n), windows)])
     found = []
@@ -718,7 +723,7 @@ def find_ramp_fronts(y_um, I, sqrt_lambda_z_um: float, detector_fwhm_um: float =
         beta_over_delta = beta / delta
     dy = float(y[1] - y[0])
     lz = sqrt_lambda_z_um ** 2
-    blur = math.sqrt(detector_fwhm_um ** 2 + 8.0 * math.log(2.0) * dy ** 2 / 12.0)  # the pixel's width too
+    blur = lineout_blur_fwhm_um(detector_fwhm_um, dy)
     half = EDGE_HALF_WINDOW * sqrt_lambda_z_um
     distinct = []  # the candidates, none within 3 w of a better one
     for _, y_c, starts in _ramp_candidates(y, I, half, lz, blur, beta_over_delta, starts=2):
@@ -754,7 +759,7 @@ def find_fronts(y_um, I, sqrt_lambda_z_um: float, min_prominence_um: float = MIN
     - with rule "ramp", where there is none: fronts of finite width (find_ramp_fronts, the
       forward model of a few fronts fitted together; beta_over_delta the material's, default
       carbon at 7 keV), when the fit leaves less than MAX_RAMP_RESIDUAL of the variance
-      (``"rule": "ramp"``, at the middle of each front's phase step; 10-40 s a lineout);
+      (``"rule": "ramp"``, at the middle of each front's phase step; 6-25 s for a 60 um lineout);
     - else refraction: each peak of the displacement E(Y) (displacement_um, level from the last
       4 sqrt(lambda z)) that stands min_prominence_um above its surroundings is a front at its
       source y0 = Y - E(Y), the steepest point of the projected density (``"rule":
