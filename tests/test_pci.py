@@ -10,6 +10,7 @@ import pytest
 from conftest import use_runtime
 from tishock import io, pci
 from tishock.commands import cli
+from tishock.commands import pci as pci_command
 from tishock.run import run_scene
 from tishock.scenarios import diamond
 
@@ -126,10 +127,26 @@ def test_the_command_writes_images_lineouts_and_fronts(run_8ns):
     entry = report["times"][0]
     assert entry["elastic"]["offset_um"] == pytest.approx(entry["elastic"]["y_image_um"] - entry["elastic"]["y_particles_um"])
     assert abs(entry["elastic"]["offset_um"]) < 3.0 and abs(entry["plastic"]["offset_um"]) < 3.0
-    for name in ("pci_8ns.png", "lineout_8ns.csv", "lineouts.png"):
+    for name in ("pci_8ns.png", "lineout_8ns.csv", "lineouts.png", "beside_8ns.png"):
         assert (run_8ns / "pci" / name).is_file()
     assert entry["ray_crossing_number"] < 1.0  # axisymmetric at 8 ns: rays do not cross
     assert all(f["rule"] == "displacement" for f in entry["fronts_image"])  # fronts ~6-10 um wide: no sharp one
+
+
+def test_the_strain_rate_beside_the_image_is_the_same_frame_and_window(run_8ns):
+    """The strain-rate map the command sets beside the image: the half slab mirrored, so the
+    window across the spot axis (x = 150 um) is filled on both sides, and its strongest
+    compression along the axis band lies at one of the particle data's fronts."""
+    frame = dict(io.read_pvd(run_8ns))[8.0]
+    window = (140.0, 160.0, 60.0, 170.0)
+    m = pci_command.strain_rate_window(frame, window, 150.0, 1.0)
+    assert m.shape == (110, 20) and np.isfinite(m).all()
+    assert m[:, :10] == pytest.approx(m[:, :9:-1])  # the mirror image
+    y = 60.5 + np.arange(110)
+    fr = io.read_fronts(run_8ns / "fronts.csv")
+    k = int(np.argmin(np.abs(fr["t_ns"] - 8.0)))
+    strongest = y[np.argmin(m.mean(axis=1))]
+    assert min(abs(strongest - fr["y_elastic_um"][k]), abs(strongest - fr["y_plastic_um"][k])) < 3.0
 
 
 def test_the_plane_geometry_warns_that_rays_cross(run_8ns, capsys):

@@ -3,7 +3,8 @@ experiment's detector recorded them (tishock.pci, docs/pci.md).
 
 Writes into RUN_DIR/pci/: ``pci_<t>ns.png`` (16-bit greyscale, the flat field at 16384 counts,
 square pixels of --dx-um, the pixel size in the file), ``lineout_<t>ns.csv`` (y_um, relative
-intensity and the light's displacement along the spot axis band), ``lineouts.png`` and
+intensity and the light's displacement along the spot axis band), ``beside_<t>ns.png`` (the
+frame's strain-rate map beside its synthetic image, one y axis), ``lineouts.png`` and
 ``fronts.json`` (the fronts the rule finds in each image, the particle data's fronts at that
 time and their offsets). Bad input is refused (exit 2) before anything is computed or written.
 """
@@ -175,6 +176,52 @@ def plot_lineouts(path: Path, rows) -> None:
         fig.savefig(tmp, format="png", dpi=110)
 
 
+def strain_rate_window(frame: Path, window, axis_x_um: float, D_um: float):
+    """The frame's strain rate theta_dot (1/ns) over the window (x0, x1, y0, y1) um, binned to
+    pixels of one D: float64 (ny, nx), row 0 at y0; NaN where no particle falls. A half slab (no
+    particle beyond the spot axis, its symmetry plane) is drawn with its mirror image, so a window
+    across the axis is filled."""
+    from tishock import render
+
+    points, data = io.read_frame(frame)
+    x, y, v = render._frame_map_data(points, data, "theta_dot_per_ns", frame)
+    if x.max() <= axis_x_um + D_um:
+        x, y, v = render.mirrored(x, y, v, axis_x_um, "theta_dot_per_ns")
+    return render.bin_to_image(x, y, v, window, D_um)
+
+
+def plot_beside(path: Path, strain_rate, image: pci.Image, window, particles: dict, title: str) -> None:
+    """The strain-rate map (left) beside the synthetic detector image of the same frame and window
+    (right), on one y axis, with the particle data's fronts dashed on both."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    from tishock import render
+
+    x0, x1, y0, y1 = window
+    fig = Figure(figsize=(8, 6), constrained_layout=True)
+    FigureCanvasAgg(fig)
+    left = fig.add_subplot(1, 2, 1)
+    right = fig.add_subplot(1, 2, 2, sharey=left)
+    lo, hi = render.default_clim([strain_rate])
+    m = left.imshow(strain_rate, origin="lower", extent=(x0, x1, y0, y1), cmap="RdBu_r", vmin=lo, vmax=hi)
+    fig.colorbar(m, ax=left, orientation="horizontal", shrink=0.8, label="theta_dot, 1/ns (compression < 0)")
+    g_lo, g_hi = np.percentile(image.relative, [0.5, 99.5])
+    g = right.imshow(image.relative, origin="lower", extent=(image.x_um[0], image.x_um[-1], image.y_um[0],
+                                                              image.y_um[-1]), cmap="gray", vmin=g_lo, vmax=g_hi)
+    fig.colorbar(g, ax=right, orientation="horizontal", shrink=0.8, label="I / flat field")
+    for ax, name in ((left, "strain rate"), (right, "synthetic X-ray image")):
+        for wave, colour in (("elastic", "tab:red"), ("plastic", "tab:blue")):
+            if particles[wave] is not None:
+                ax.axhline(particles[wave], color=colour, ls="--", lw=0.8)
+        ax.set_xlabel("x, um")
+        ax.set_title(name, fontsize=9)
+    left.set_ylabel("y, um (from the driven face)")
+    fig.suptitle(title, fontsize=10)
+    with io.atomic_path(path) as tmp:
+        fig.savefig(tmp, format="png", dpi=110)
+
+
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     run = Path(args.run_dir)
@@ -184,7 +231,7 @@ def main(argv=None) -> int:
         jobs = []
         for t_ns, frame in frames:
             sample = _sample(run, frame)
-            jobs.append((t_ns, sample, _window(args, sample, optics, t_ns)))
+            jobs.append((t_ns, frame, sample, _window(args, sample, optics, t_ns)))
     except ValueError as err:
         print(f"tishock pci: error: {err}", file=sys.stderr)
         return 2
@@ -192,7 +239,7 @@ def main(argv=None) -> int:
     fresnel = math.sqrt(pci.wavelength_nm(optics.E_keV) * 1e-3 * optics.z_mm * 1e3)
     delta, beta = pci.optical_constants(optics.material, optics.E_keV)
     report, rows = [], []
-    for t_ns, sample, window in jobs:
+    for t_ns, frame, sample, window in jobs:
         image = pci.synthetic_image(sample, window, optics)
         I = pci.lineout(image.relative, image.x_um, sample.axis_x_um, args.band_um)
         found = pci.find_fronts(image.y_um, I, fresnel, detector_fwhm_um=optics.detector_fwhm_um, rule=args.front_rule,
@@ -219,6 +266,8 @@ def main(argv=None) -> int:
                            "offset_um": None if y_img is None or y_par is None else y_img - y_par}
         report.append(entry)
         rows.append((f"t = {t_ns:g} ns (orange: image fronts; dashed: particle data)", image.y_um, I, found, particles))
+        plot_beside(out / f"beside_{t_ns:g}ns.png", strain_rate_window(frame, window, sample.axis_x_um, sample.D0_um),
+                    image, window, particles, f"t = {t_ns:g} ns (dashed: the particle data's elastic and plastic fronts)")
         print(f"t = {t_ns:g} ns: fronts in the image at " + (", ".join(f"{f['y_um']:.2f}" for f in found) or "none")
               + f" um; particle data: elastic {particles['elastic']}, plastic {particles['plastic']}")
     io.write_json_atomic(out / "fronts.json", {
