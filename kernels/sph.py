@@ -47,6 +47,17 @@ left e = -15 MJ/kg at the laser-driven face and -11 MJ/kg in a jittered 2D pisto
 loop guard). The ablator scene (polystyrene, pressure drive) runs "contact". Both are a
 compile-time switch.
 
+The pair's work, split. With the pair-average velocity both sides of a pair book the same work,
+T*.(U_j - U_i)/2. Side i's stress does sigma_i e.(U_j - U_i)/2 of it, so its heat is
+(T* - sigma_i e).(U_j - U_i)/2, which holds a term (sigma_j - sigma_i) e.(U_j - U_i)/4 that is no
+dissipation: it moves heat from the side with the larger compression to the other wherever that
+side expands into it, and it is large where a compressed solid meets a failed (spalled) particle
+at zero pressure. So each side books its own stress's work and half of the pair's dissipation,
+de_i = (T* + (sigma_i - sigma_j) e / 2).(U_j - U_i)/2 (the compatible splitting of the pair work,
+as Owen, Int. J. Numer. Meth. Fluids 75, 749 (2014), does for SPH): the two sides' work still sums
+to T*.(U_j - U_i), so total energy stays conserved to round-off, and in a steady wave every
+particle passes through the same exchanges, so the plateau states are unchanged.
+
 Second-order contact states (``reconstruction = "second"``; "first" takes the particles' own).
 A gather before the rates (``_gather(gradients=True)``) computes each particle's corrected
 velocity and stress gradients gU, gsig (B^-1 corrected, exact for linear fields; the stress
@@ -759,7 +770,13 @@ class ContactSPH:
             # that as piston work)
             wc = w * 2.0 / (ni + self.clamped_norm(j)) * ti.select(wall_i + wall_j > 1.5, 0.0, 1.0)
             dU = wc * T_star
-            de = wc * T_star.dot(dUr)
+            # the work: with the pair-average velocity each side takes its own stress's work and half
+            # of the pair's dissipation, (T* + (sigma_i - sigma_j).e / 2).dUr (module docstring)
+            T_work = T_star
+            if ti.static(self.cfg.continuity == "average"):
+                if wall_i + wall_j < 0.5:
+                    T_work = T_star + 0.5 * ((sig_i - sig_j) @ e)
+            de = wc * T_work.dot(dUr)
             if opened:  # an open crack: no traction, no volume change, no work across it
                 dL = ti.Matrix.zero(self.real, self.dim, self.dim)
                 dU = ti.Vector.zero(self.real, self.dim)
