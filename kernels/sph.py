@@ -47,16 +47,21 @@ left e = -15 MJ/kg at the laser-driven face and -11 MJ/kg in a jittered 2D pisto
 loop guard). The ablator scene (polystyrene, pressure drive) runs "contact". Both are a
 compile-time switch.
 
-The pair's work, split. With the pair-average velocity both sides of a pair book the same work,
-T*.(U_j - U_i)/2. Side i's stress does sigma_i e.(U_j - U_i)/2 of it, so its heat is
-(T* - sigma_i e).(U_j - U_i)/2, which holds a term (sigma_j - sigma_i) e.(U_j - U_i)/4 that is no
-dissipation: it moves heat from the side with the larger compression to the other wherever that
-side expands into it, and it is large where a compressed solid meets a failed (spalled) particle
-at zero pressure. So each side books its own stress's work and half of the pair's dissipation,
-de_i = (T* + (sigma_i - sigma_j) e / 2).(U_j - U_i)/2 (the compatible splitting of the pair work,
-as Owen, Int. J. Numer. Meth. Fluids 75, 749 (2014), does for SPH): the two sides' work still sums
-to T*.(U_j - U_i), so total energy stays conserved to round-off, and in a steady wave every
-particle passes through the same exchanges, so the plateau states are unchanged.
+The pair's work beside a failed particle. With the pair-average velocity both sides of a pair
+book the same work, T*.(U_j - U_i)/2. Side i's stress does sigma_i e.(U_j - U_i)/2 of it, so its
+heat is (T* - sigma_i e).(U_j - U_i)/2, which holds the exchange (sigma_j - sigma_i) e.(U_j -
+U_i)/4: heat moves from the more compressed side to the other while the pair closes. In a shock
+that is the shock heating of the particle being compressed, and in a steady wave every particle
+gives back what it took. But where a compressed solid expands into a failed (spalled) particle at
+zero pressure, nothing gives it back: the solid's heat drains into the crushed failed material
+until its e falls below zero. Across a failed particle's contact (spall on) each side therefore
+books its own stress's work and half of the pair's dissipation, de_i = (T* + (sigma_i - sigma_j)
+e / 2).(U_j - U_i)/2 (a split of the pair work between the two sides, the idea of Owen's
+compatible energy, Int. J. Numer. Meth. Fluids 75, 749 (2014)); the two sides' work still sums to
+T*.(U_j - U_i), so total energy stays conserved. Everywhere else the even split stays: applied to
+every pair, this split took the shock heating from the particle being shocked where the
+impedances differ (a tin sample at D = 0.5 went to e = -0.43 MJ/kg behind its shock; the 3e13
+W/cm^2 diamond column's precursor read 4 % high), docs/tension.md.
 
 Second-order contact states (``reconstruction = "second"``; "first" takes the particles' own).
 A gather before the rates (``_gather(gradients=True)``) computes each particle's corrected
@@ -770,11 +775,12 @@ class ContactSPH:
             # that as piston work)
             wc = w * 2.0 / (ni + self.clamped_norm(j)) * ti.select(wall_i + wall_j > 1.5, 0.0, 1.0)
             dU = wc * T_star
-            # the work: with the pair-average velocity each side takes its own stress's work and half
-            # of the pair's dissipation, (T* + (sigma_i - sigma_j).e / 2).dUr (module docstring)
+            # the work: the pair-average velocity's even split, except across a failed particle's
+            # contact, where each side takes its own stress's work and half of the pair's
+            # dissipation, (T* + (sigma_i - sigma_j).e / 2).dUr (module docstring)
             T_work = T_star
-            if ti.static(self.cfg.continuity == "average"):
-                if wall_i + wall_j < 0.5:
+            if ti.static(self.cfg.spall and self.cfg.continuity == "average"):
+                if wall_i + wall_j < 0.5 and self.s.failed[i] + self.s.failed[j] > 0:
                     T_work = T_star + 0.5 * ((sig_i - sig_j) @ e)
             de = wc * T_work.dot(dUr)
             if opened:  # an open crack: no traction, no volume change, no work across it
