@@ -287,6 +287,40 @@ def test_a_spalled_plate_has_a_free_scab():
     assert np.all(f["e"] >= lowest_released_e_MJkg(np.abs(f["U"]).max()))
 
 
+def test_a_solid_expanding_into_failed_material_keeps_its_heat():
+    """A linear plate driven at 40 GPa whose rear half has failed and lies crushed at 0.9 rho0
+    (P = 0 until it is compacted): the compressed intact plate expands into it. Each intact
+    particle's heat, the energy equation's remainder r = int (de/dt + P theta_dot / rho) dt, must
+    not fall by more than 5 % of the pulse's energy scale sigma0^2 / (2 rho0^2 c^2) (0.21 MJ/kg).
+    The pair-average scheme's even split of a pair's work used to move heat from the compressed
+    side into the failed one: r = -0.032 MJ/kg at the interface (15 %); with each side of a failed
+    contact booking its own stress's work and half the dissipation it is -0.0066 (3 %, the exchange
+    left between intact pairs there; docs/tension.md)."""
+    use_runtime("f64")
+    length, sigma0 = 20.0, 40.0
+    sim = spall.setup(D_um=0.1, length_um=length, sigma0_GPa=sigma0, tau_ns=100.0,
+                      options=diamond.DiamondScene().solver_options())
+    f = sim.fields()
+    x0, sample = f["x"][:, 0], f["drive"] < 0
+    failed = (sample & (x0 > 0.5 * length)).astype(np.int32)
+    rho = np.where(failed > 0, 0.9, 1.0) * f["rho"]
+    sim.state.failed.from_numpy(failed)
+    sim.state.rho.from_numpy(rho)
+    c = spall.sound_speeds(spall.LINEAR_DIAMOND)[1]
+    heat = np.zeros(len(x0))
+    while sim.t_ns < 0.5 * length / c + 0.4:
+        dt = sim.step()
+        g = sim.state.download(["rho", "P", "theta_dot", "de", "failed"])
+        heat += (g["de"] + g["P"] * g["theta_dot"] / (0.5 * (rho + g["rho"]))) * dt
+        rho = g["rho"]
+    intact = sample & (g["failed"] == 0)
+    scale = sigma0 ** 2 / (2.0 * (spall.LINEAR_DIAMOND.rho0 * c) ** 2)
+    print(f"intact particles' heat: lowest {heat[intact].min():+.4f} MJ/kg (scale {scale:.3f}), median "
+          f"{np.median(heat[intact]):+.4f}; failed {np.median(heat[g['failed'] > 0]):+.2e}")
+    assert np.count_nonzero(g["failed"]) == np.count_nonzero(failed)  # nothing else failed
+    assert heat[intact].min() > -0.05 * scale
+
+
 def test_the_tension_options_reach_the_scene_and_its_material():
     """--artificial-stress, --spall and --spall-GPa set the scene's fields; the scene's material
     carries the spall strength (none by default, the material's own with --spall, the given one
