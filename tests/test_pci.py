@@ -139,7 +139,8 @@ def test_the_strain_rate_beside_the_image_is_the_same_frame_and_window(run_8ns):
     compression along the axis band lies at one of the particle data's fronts."""
     frame = dict(io.read_pvd(run_8ns))[8.0]
     window = (140.0, 160.0, 60.0, 170.0)
-    m = pci_command.strain_rate_window(frame, window, 150.0, 1.0)
+    m = pci_command.strain_rate_window(frame, window, io.mirror_plane_x_um(run_8ns), 1.0)
+    assert io.mirror_plane_x_um(run_8ns) == pytest.approx(150.0)
     assert m.shape == (110, 20) and np.isfinite(m).all()
     assert m[:, :10] == pytest.approx(m[:, :9:-1])  # the mirror image
     y = 60.5 + np.arange(110)

@@ -573,6 +573,14 @@ def read_json(path) -> dict:
     return json.loads(path.read_text(encoding="utf-8"))
 
 
+def mirror_plane_x_um(run_dir) -> float | None:
+    """The symmetry plane x (um) of a half-slab run, from its manifest.json; None for a whole slab
+    or a run folder without a manifest."""
+    path = Path(run_dir) / "manifest.json"
+    plane = read_json(path).get("mirror_plane_x_um") if path.is_file() else None
+    return None if plane is None else float(plane)
+
+
 # ------------------------------------------------------------------------------------ scene.toml
 
 def scene_toml(scene) -> str:

@@ -13,7 +13,6 @@ ablator drive (profiles, spot map, ring comparison). The command ``tishock rende
 from __future__ import annotations
 
 import functools
-import json
 import math
 import os
 import subprocess
@@ -341,7 +340,7 @@ def fronts_at(fronts: dict[str, np.ndarray], t_ns: float) -> dict[str, float]:
     return {"elastic": float(fronts["y_elastic_um"][k]), "plastic": float(fronts["y_plastic_um"][k])}
 
 
-def _frame_map_data(points, data, field: str, frame):
+def frame_map_data(points, data, field: str, frame):
     """(x_um, y_um, values) of the material (non-piston) particles of a 2D frame."""
     if field not in data:
         scalars = sorted(k for k, v in data.items() if np.ndim(v) == 1)
@@ -377,8 +376,7 @@ def render_run(run_dir, field: str = "theta_dot_per_ns", clim=None, crop=None, p
     """
     run_dir = Path(run_dir)
     frames = io.read_pvd(run_dir)
-    manifest = run_dir / "manifest.json"
-    plane = json.loads(manifest.read_text()).get("mirror_plane_x_um") if manifest.exists() else None
+    plane = io.mirror_plane_x_um(run_dir)
     if not frames:
         raise ValueError(f"run_dir={str(run_dir)!r}: no frames listed (is there a frames.pvd?)")
     if crop is not None:
@@ -389,7 +387,7 @@ def render_run(run_dir, field: str = "theta_dot_per_ns", clim=None, crop=None, p
     binned = []
     for t_ns, frame in frames:
         points, data = io.read_frame(frame)
-        x, y, v = _frame_map_data(points, data, field, frame)
+        x, y, v = frame_map_data(points, data, field, frame)
         if plane is not None:
             x, y, v = mirrored(x, y, v, plane, field)
         extent = crop or check_extent((x.min(), x.max(), y.min(), y.max()), f"bounds of {frame}")

@@ -112,10 +112,9 @@ def _sample(run: Path, frame: Path) -> pci.Sample:
     scene = diamond.DiamondScene(**io.read_scene_table(run / "scene.toml"))
     if scene.dim != 2:
         raise ValueError(f"RUN_DIR={str(run)!r} is a {scene.dim}D run; the images need a 2D frame")
-    manifest = io.read_json(run / "manifest.json") if (run / "manifest.json").is_file() else {}
-    plane = manifest.get("mirror_plane_x_um")
+    plane = io.mirror_plane_x_um(run)
     points, data = io.read_frame(frame)
-    axis = float(plane) if plane is not None else 0.5 * (points[:, 0].min() + points[:, 0].max())
+    axis = plane if plane is not None else 0.5 * (points[:, 0].min() + points[:, 0].max())
     return pci.sample_from_frame(points, data, scene.D_um, scene.build_material().rho0, scene.h_factor,
                                  axis, plane is not None)
 
@@ -176,17 +175,17 @@ def plot_lineouts(path: Path, rows) -> None:
         fig.savefig(tmp, format="png", dpi=110)
 
 
-def strain_rate_window(frame: Path, window, axis_x_um: float, D_um: float):
+def strain_rate_window(frame: Path, window, plane_x_um: float | None, D_um: float):
     """The frame's strain rate theta_dot (1/ns) over the window (x0, x1, y0, y1) um, binned to
-    pixels of one D: float64 (ny, nx), row 0 at y0; NaN where no particle falls. A half slab (no
-    particle beyond the spot axis, its symmetry plane) is drawn with its mirror image, so a window
+    pixels of one D: float64 (ny, nx), row 0 at y0; NaN where no particle falls. A half slab
+    (``plane_x_um``: its symmetry plane, the spot axis) is drawn with its mirror image, so a window
     across the axis is filled."""
     from tishock import render
 
     points, data = io.read_frame(frame)
-    x, y, v = render._frame_map_data(points, data, "theta_dot_per_ns", frame)
-    if x.max() <= axis_x_um + D_um:
-        x, y, v = render.mirrored(x, y, v, axis_x_um, "theta_dot_per_ns")
+    x, y, v = render.frame_map_data(points, data, "theta_dot_per_ns", frame)
+    if plane_x_um is not None:
+        x, y, v = render.mirrored(x, y, v, plane_x_um, "theta_dot_per_ns")
     return render.bin_to_image(x, y, v, window, D_um)
 
 
@@ -239,6 +238,7 @@ def main(argv=None) -> int:
     fresnel = math.sqrt(pci.wavelength_nm(optics.E_keV) * 1e-3 * optics.z_mm * 1e3)
     delta, beta = pci.optical_constants(optics.material, optics.E_keV)
     report, rows = [], []
+    plane = io.mirror_plane_x_um(run)
     for t_ns, frame, sample, window in jobs:
         image = pci.synthetic_image(sample, window, optics)
         I = pci.lineout(image.relative, image.x_um, sample.axis_x_um, args.band_um)
@@ -266,7 +266,7 @@ def main(argv=None) -> int:
                            "offset_um": None if y_img is None or y_par is None else y_img - y_par}
         report.append(entry)
         rows.append((f"t = {t_ns:g} ns (orange: image fronts; dashed: particle data)", image.y_um, I, found, particles))
-        plot_beside(out / f"beside_{t_ns:g}ns.png", strain_rate_window(frame, window, sample.axis_x_um, sample.D0_um),
+        plot_beside(out / f"beside_{t_ns:g}ns.png", strain_rate_window(frame, window, plane, sample.D0_um),
                     image, window, particles, f"t = {t_ns:g} ns (dashed: the particle data's elastic and plastic fronts)")
         print(f"t = {t_ns:g} ns: fronts in the image at " + (", ".join(f"{f['y_um']:.2f}" for f in found) or "none")
               + f" um; particle data: elastic {particles['elastic']}, plastic {particles['plastic']}")
