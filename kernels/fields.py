@@ -8,18 +8,39 @@ session, a sweep worker) died that way. Every field of a solver, a grid or a pro
 declared in a :class:`FieldSet`, laid out once by :meth:`FieldSet.finalize`, and freed by
 :meth:`FieldSet.destroy`, which :meth:`tishock.simulation.Simulation.close` calls, or when its
 owner is garbage-collected.
+
+The sets alive are counted (:func:`live_sets`, :func:`trees_made`), so that the runtime can tell
+when no field is left and Taichi may be restarted (:func:`tishock.runtime.restart_if_idle`).
 """
+
+import weakref
 
 import taichi as ti
 
 #: bumped by every Taichi start (tishock.runtime.init): a tree of an earlier start is gone already
 _generation = 0
+#: the finalized sets of this start whose tree is not destroyed yet
+_live: "weakref.WeakSet[FieldSet]" = weakref.WeakSet()
+#: trees finalized since this start
+_made = 0
 
 
 def new_runtime() -> None:
     """Taichi was (re)started: the trees made before it are freed with it."""
-    global _generation
+    global _generation, _made
     _generation += 1
+    _made = 0
+    _live.clear()
+
+
+def live_sets() -> int:
+    """How many finalized sets of this Taichi start still hold their tree (collected ones do not)."""
+    return len(_live)
+
+
+def trees_made() -> int:
+    """How many trees were finalized since Taichi was last started."""
+    return _made
 
 
 @ti.kernel
@@ -59,7 +80,10 @@ class FieldSet:
             raise RuntimeError("a FieldSet takes no new fields once finalized")
 
     def finalize(self) -> None:
+        global _made
         self._tree = self._builder.finalize()
+        _made += 1
+        _live.add(self)
         # a kernel launch runs Taichi's checks of the fields made since the last one and forgets
         # them: a set collected before any kernel ran would otherwise leave freed fields there
         _settle()
@@ -69,6 +93,7 @@ class FieldSet:
         nor does a call after Taichi was restarted."""
         if self._tree is not None and self._generation == _generation:
             self._tree.destroy()
+            _live.discard(self)
         self._tree = None
 
     def __del__(self):

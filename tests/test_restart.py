@@ -32,17 +32,21 @@ def test_restart_is_bit_for_bit(precision, integrator, reconstruction):
     a = scene(integrator, reconstruction)
     for _ in range(40):
         a.step()
+    fa, ta = a.fields(), (a.t_ns, a.steps, a.piston_work)
+    a.close()  # (each simulation closed before the next is built: they all find their kernels cached)
     b = scene(integrator, reconstruction)
     for _ in range(20):
         b.step()
+    checkpoint = b.checkpoint()
+    b.close()
     c = scene(integrator, reconstruction)
-    c.restore(b.checkpoint())
+    c.restore(checkpoint)
     for _ in range(20):
         c.step()
-    fa, fc = a.fields(), c.fields()
+    fc = c.fields()
     for k in ("x", "U", "rho", "e", "S", "P"):
         assert np.array_equal(fa[k], fc[k]), k
-    assert a.t_ns == c.t_ns and a.steps == c.steps and a.piston_work == c.piston_work
+    assert ta == (c.t_ns, c.steps, c.piston_work)
     use_runtime("f64")
 
 

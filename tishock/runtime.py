@@ -56,11 +56,17 @@ class RuntimeInfo:
 
 
 _current: RuntimeInfo | None = None
+#: the arguments of the last :func:`init`, for :func:`restart_if_idle`
+_asked: dict = {}
 
 #: the environment variable naming tishock's kernel cache folder (default ~/.cache/tishock/taichi)
 CACHE_DIR_ENV = "TISHOCK_CACHE_DIR"
 #: the lock file Taichi's offline cache takes while it reads or writes its index
 TAICHI_CACHE_LOCK = "ticache.lock"
+#: the kernel cache's size beyond which Taichi drops the least recently used quarter of it
+#: (Taichi's default, 100 MB, holds fewer kernels than the test suite compiles: ~40 files of
+#: ~20 kB for each scene's configuration and size)
+CACHE_MAX_BYTES = 1 << 30
 
 
 def cache_dir() -> Path:
@@ -116,7 +122,11 @@ def init(arch: str = "auto", precision: str = "f64", threads: int | None = None,
     threads: CPU threads (default: all cores). Calling it again resets Taichi: fields and
     simulations made before become invalid.
     """
-    global _current
+    return _start(arch, precision, threads, debug)
+
+
+def _start(arch: str, precision: str, threads: int | None, debug: bool) -> RuntimeInfo:
+    global _current, _asked
     check_choice("arch", arch, ARCHS)
     check_choice("precision", precision, PRECISIONS)
     if threads is not None and (not isinstance(threads, int) or threads < 1):
@@ -129,7 +139,7 @@ def init(arch: str = "auto", precision: str = "f64", threads: int | None = None,
     n_threads = threads or os.cpu_count() or 1
     common = dict(default_fp=real, default_ip=ti.i32, cpu_max_num_threads=n_threads,
                   fast_math=False, debug=debug, log_level=ti.WARN, offline_cache=True,
-                  offline_cache_file_path=str(cache_dir()))
+                  offline_cache_file_path=str(cache_dir()), offline_cache_max_size_of_files=CACHE_MAX_BYTES)
     if arch == "cpu":
         candidates = [ti.cpu]
     elif arch == "auto":
@@ -150,8 +160,34 @@ def init(arch: str = "auto", precision: str = "f64", threads: int | None = None,
         raise RuntimeError("arch='gpu' was asked for but Taichi found neither CUDA nor Vulkan; "
                            "use arch='auto' or 'cpu' to run on the CPU")
     _current = RuntimeInfo(arch=got, precision=precision, threads=n_threads)
+    _asked = dict(arch=arch, precision=precision, threads=threads, debug=debug)
     log.info("tishock runtime: arch=%s precision=%s threads=%d", got, precision, n_threads)
     return _current
+
+
+def restart_if_idle() -> bool:
+    """Restart Taichi (as it was last started) if fields were made since it started and
+    none is left; True if it restarted.
+
+    Why: Taichi's kernel cache keys a compiled kernel by the ids of the fields it reads, and those
+    ids only grow within a start (a freed field's id is not reused). So the second simulation of a
+    process (a sweep worker's next run, a test session's next test) never finds its kernels in
+    the cache, however often the same scene was run before, and compiles them anew (~10 s on
+    two cores for the rates kernel). Built right after a start, a simulation gets the same ids as
+    any other built so, and the same scene loads its kernels from the cache. Fields still alive
+    (a simulation not closed, or not yet collected) keep Taichi running: their simulation's
+    kernels are compiled as before."""
+    import gc
+
+    from tishock.kernels import fields
+
+    if _current is None or fields.trees_made() == 0:
+        return False
+    gc.collect()  # a simulation dropped in a reference cycle frees its fields only when collected
+    if fields.live_sets():
+        return False
+    _start(**_asked)
+    return True
 
 
 def current() -> RuntimeInfo:

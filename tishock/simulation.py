@@ -150,6 +150,7 @@ class Simulation:
                  options: SolverOptions = SolverOptions(), periodic_x_um: float | None = None,
                  mirror_x_um: tuple[float, float] | None = None, name: str = "simulation",
                  scene: SceneInfo | None = None):
+        runtime.restart_if_idle()  # the same scene finds its kernels in the cache (runtime docs)
         self.rt = runtime.current()
         self.name = name
         self.scene = scene  # what the runner needs to know of the scene (None: a bare simulation)
