@@ -64,8 +64,7 @@ CACHE_DIR_ENV = "TISHOCK_CACHE_DIR"
 #: the lock file Taichi's offline cache takes while it reads or writes its index
 TAICHI_CACHE_LOCK = "ticache.lock"
 #: the kernel cache's size beyond which Taichi drops the least recently used quarter of it
-#: (Taichi's default, 100 MB, holds fewer kernels than the test suite compiles: ~40 files of
-#: ~20 kB for each scene's configuration and size)
+#: (Taichi's default, 100 MB, is less than the test suite's kernels take)
 CACHE_MAX_BYTES = 1 << 30
 
 
