@@ -755,7 +755,10 @@ class ContactSPH:
                 dF = w * r * fn
                 R_sum = R_i + self.artificial_stress(sig_j)
                 if R_sum.norm_sqr() > 0.0 and wall_i + wall_j < 0.5 and not opened:
-                    T_star += (0.5 * (fn - 0.5 * (self.s.kf[i] + self.s.kf[j]))) * (R_sum @ e)
+                    T_art = (0.5 * (fn - 0.5 * (self.s.kf[i] + self.s.kf[j]))) * (R_sum @ e)
+                    if slip:  # (no shear traction across a slipping contact: its work would not be booked)
+                        T_art = T_art.dot(e) * e
+                    T_star += T_art
             # the velocity of the pair's volume change and work: the contact velocity, or the pair
             # average (at a piston wall the contact's: the wall's own, or the free face's)
             U_pair = U_star
@@ -960,7 +963,11 @@ class ContactSPH:
     @ti.kernel
     def _piston_load(self, n_drive: ti.i32):
         """Force on the piston particles 0..n_drive-1 from the sample (sum m a, the accelerations
-        they would have if free) and its power sum m a.U; a serial sum, so reproducible."""
+        they would have if free) and the power the sample takes from them, less its sign:
+        sum m (a.U + de). A wall's pairs book their work at the contact velocity U*, and a wall's
+        own de, -T*.(U* - U)/m per pair (the rates a frozen wall is not advanced by), is the part
+        of that work its own velocity U misses: where the contact does not move with the wall (a
+        pressure drive's, or a free-slip face's tangential motion). A serial sum, so reproducible."""
         self.sum_real[None] = 0.0
         self.sum_vec[None] = ti.Vector.zero(ti.f64, self.dim)
         ti.loop_config(serialize=True)
@@ -968,7 +975,7 @@ class ContactSPH:
             if self.s.drive[i] >= 0:
                 f = ti.cast(self.s.mass[i] * self.s.dU[i], ti.f64)
                 self.sum_vec[None] += f
-                self.sum_real[None] += f.dot(ti.cast(self.s.U[i], ti.f64))
+                self.sum_real[None] += f.dot(ti.cast(self.s.U[i], ti.f64)) + ti.cast(self.s.mass[i] * self.s.de[i], ti.f64)
 
     @ti.kernel
     def _totals(self):

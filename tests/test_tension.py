@@ -343,3 +343,32 @@ def test_the_tension_options_reach_the_scene_and_its_material():
         scene("--artificial-stress", "2")
     with pytest.raises(ValueError, match="spall_GPa=-1"):
         M.get("diamond").with_spall(-1.0)
+
+
+def _books(sim, start) -> float:
+    end = sim.energy_books()
+    return (end["energy"] - start["energy"] - end["piston_work"]) / end["piston_work"]
+
+
+def test_the_pressure_drive_books_its_work_at_the_contact():
+    """The spall plate's pressure drive (1D, 40 GPa falling to 0 in 1 ns): the energy in the plate
+    equals the work the drive put in, to round-off. The drive's contact moves as the plate's face
+    says, not with the piston layer: the work booked at the layer's own velocity read 2.1e-4 low."""
+    use_runtime("f64")
+    sim = spall.setup(D_um=0.1, length_um=20.0)
+    start = sim.energy_books()
+    sim.run(1.2)
+    assert abs(_books(sim, start)) < 1e-12
+
+
+def test_a_2d_slab_that_spalls_keeps_its_energy_books():
+    """The 2D half slab at D = 2 um with spall (60 x 60 um, 6e12 W/cm^2, to 7 ns; the first
+    particles fail at 5.7 ns): energy is conserved to round-off. The artificial stress's shear
+    traction across a slipping contact (a failed side) did work no side booked: -7.2e-6 at 9 ns."""
+    use_runtime("f64")
+    sim = diamond.setup(diamond.DiamondScene(dim=2, D_um=2.0, width_um=60.0, depth_um=60.0, t_end_ns=7.0,
+                                             spall=True))
+    start = sim.energy_books()
+    sim.run(7.0)
+    assert np.count_nonzero(sim.state.failed.to_numpy()) > 0
+    assert abs(_books(sim, start)) < 1e-12
