@@ -175,7 +175,8 @@ def restart_if_idle() -> bool:
     two cores for the rates kernel). Built right after a start, a simulation gets the same ids as
     any other built so, and the same scene loads its kernels from the cache. Fields still alive
     (a simulation not closed, or not yet collected) keep Taichi running: their simulation's
-    kernels are compiled as before."""
+    kernels are compiled as before. Only tishock's own fields (kernels.fields) are counted: a
+    Taichi field a script made itself does not survive the restart."""
     import gc
 
     from tishock.kernels import fields
