@@ -17,6 +17,13 @@ TABLE1_COLUMNS = {"elastic": ("u1_kms", "V1_kms", "rho1_gcc", "P1_GPa"),
 TABLE1_QUANTITIES = ("u_kms", "V_kms", "rho_gcc", "P_GPa")
 
 
+def books_error(sim, start: dict) -> float:
+    """Relative error of the energy books since `start`: |dE - W_piston| / |W_piston|."""
+    end = sim.energy_books()
+    work = end["piston_work"] - start["piston_work"]
+    return abs((end["energy"] - start["energy"]) - work) / abs(work)
+
+
 def lowest_released_e_MJkg(u_max_kms: float) -> float:
     """The lowest internal energy a particle released to P = 0 may show: -1e-4 u_max^2/2. The
     midpoint integrator books the kinetic energy's time-discretization error into e, so that

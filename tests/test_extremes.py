@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from conftest import use_runtime
-from helpers import lowest_released_e_MJkg
+from helpers import books_error, lowest_released_e_MJkg
 from tishock import ablator
 from tishock import diagnostics as dg
 from tishock import exact, io
@@ -42,13 +42,6 @@ QUIET = dict(render=False, log=lambda *a: None)
 
 
 # ---------------------------------------------------------------------------------- helpers
-
-
-def books_error(sim, start: dict) -> float:
-    """Relative error of the energy books since `start`: |dE - W_piston| / |W_piston|."""
-    end = sim.energy_books()
-    work = end["piston_work"] - start["piston_work"]
-    return abs((end["energy"] - start["energy"]) - work) / abs(work)
 
 
 def assert_all_finite(fields: dict) -> None:

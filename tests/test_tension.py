@@ -20,7 +20,7 @@ import numpy as np
 import pytest
 
 from conftest import use_runtime
-from helpers import lowest_released_e_MJkg
+from helpers import books_error, lowest_released_e_MJkg
 from tishock import diagnostics as dg
 from tishock import exact
 from tishock import materials as M
@@ -345,11 +345,6 @@ def test_the_tension_options_reach_the_scene_and_its_material():
         M.get("diamond").with_spall(-1.0)
 
 
-def _books(sim, start) -> float:
-    end = sim.energy_books()
-    return (end["energy"] - start["energy"] - end["piston_work"]) / end["piston_work"]
-
-
 def test_the_pressure_drive_books_its_work_at_the_contact():
     """The spall plate's pressure drive (1D, 40 GPa falling to 0 in 1 ns): the energy in the plate
     equals the work the drive put in, to round-off. The drive's contact moves as the plate's face
@@ -358,7 +353,7 @@ def test_the_pressure_drive_books_its_work_at_the_contact():
     sim = spall.setup(D_um=0.1, length_um=20.0)
     start = sim.energy_books()
     sim.run(1.2)
-    assert abs(_books(sim, start)) < 1e-12
+    assert books_error(sim, start) < 1e-12
 
 
 def test_a_2d_slab_that_spalls_keeps_its_energy_books():
@@ -371,4 +366,4 @@ def test_a_2d_slab_that_spalls_keeps_its_energy_books():
     start = sim.energy_books()
     sim.run(7.0)
     assert np.count_nonzero(sim.state.failed.to_numpy()) > 0
-    assert abs(_books(sim, start)) < 1e-12
+    assert books_error(sim, start) < 1e-12
