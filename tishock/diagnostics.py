@@ -280,6 +280,12 @@ PULLBACK_RISE_FRACTION = 0.25
 PULLBACK_MIN_RISE_KMS = 0.02
 
 
+def _rises(u_now: float, u_min: float, u_top: float) -> bool:
+    """The pullback threshold: u has risen from its minimum by PULLBACK_RISE_FRACTION of the drop
+    from the peak, and by at least PULLBACK_MIN_RISE_KMS."""
+    return u_now - u_min > max(PULLBACK_RISE_FRACTION * (u_top - u_min), PULLBACK_MIN_RISE_KMS)
+
+
 def _rise_after(u: np.ndarray, k0: int, u_top: float) -> tuple[int, int] | None:
     """(index of the running minimum, index where u first rises above it by the pullback threshold)
     scanning u from k0 on; None if it never does."""
@@ -287,9 +293,30 @@ def _rise_after(u: np.ndarray, k0: int, u_top: float) -> tuple[int, int] | None:
     for k in range(k0, len(u)):
         if u[k] < u[k_min]:
             k_min = k
-        if u[k] - u[k_min] > max(PULLBACK_RISE_FRACTION * (u_top - u[k_min]), PULLBACK_MIN_RISE_KMS):
+        if _rises(u[k], u[k_min], u_top):
             return k_min, k
     return None
+
+
+def _pullbacks(u: np.ndarray) -> list[tuple[int, int, int]]:
+    """Every (peak, minimum, rise) of u in turn: from each rise on, the running peak, the lowest
+    u after it, and where u first rises above that by the pullback threshold of the drop
+    (:func:`_rises`); the next one is looked for from that rise on."""
+    events, k0 = [], 0
+    while k0 < len(u):
+        k_top = k_min = k0
+        for k in range(k0, len(u)):
+            if u[k] > u[k_top]:
+                k_top = k_min = k
+            elif u[k] < u[k_min]:
+                k_min = k
+            if _rises(u[k], u[k_min], u[k_top]):
+                events.append((k_top, k_min, k))
+                k0 = k
+                break
+        else:
+            break
+    return events
 
 
 def _slope(t: np.ndarray, u: np.ndarray) -> float | None:
@@ -302,7 +329,9 @@ def pullback(t_ns, u_fs_kms, rho0: float, c_b_kms: float, c_l_kms: float) -> dic
 
     After the peak u_max the face slows down as the release behind the pulse arrives, until the
     compression sent back by the spall plane speeds it up again: the pullback minimum u_min is the
-    lowest u_fs before it rises by PULLBACK_RISE_FRACTION of the drop. Then
+    lowest u_fs before it rises by PULLBACK_RISE_FRACTION of the drop. The peak is the highest
+    one that such a pullback follows (:func:`_pullbacks`): a later rise above it with no pullback
+    after it (in 2D the scab driven by the waves from the spot's edge) is not the pulse. Then
     Delta u_fs = u_max - u_min and
 
         sigma_sp = 1/2 rho0 c_b (Delta u_fs + delta),  delta = h (1/c_b - 1/c_l) u1 u2 / (u1 + u2)
@@ -318,13 +347,10 @@ def pullback(t_ns, u_fs_kms, rho0: float, c_b_kms: float, c_l_kms: float) -> dic
     u = np.asarray(u_fs_kms, dtype=np.float64)
     out = dict.fromkeys(("pullback_ns", "u_fs_pullback_kms", "delta_u_fs_kms", "decel_kms_ns", "accel_kms_ns",
                          "scab_um", "delta_kms", "spall_strength_GPa", "spall_strength_elastic_GPa"))
-    if len(u) < 5:
+    events = _pullbacks(u) if len(u) >= 5 else []
+    if not events:
         return out
-    k_max = int(np.argmax(u))
-    first = _rise_after(u, k_max, float(u[k_max]))
-    if first is None:
-        return out
-    k_min, k_rise = first
+    k_max, k_min, k_rise = max(events, key=lambda ev: u[ev[0]])
     du = float(u[k_max] - u[k_min])
     fall = np.arange(k_max, k_min + 1)
     fall = fall[(u[fall] <= u[k_max] - 0.2 * du) & (u[fall] >= u[k_min] + 0.2 * du)]
