@@ -87,3 +87,27 @@ def characteristic_states(u_i, u_j, s_i, s_j, Z_i, Z_j, du_i, du_j, ds_i, ds_j):
     s_i_plus = s_i + 0.5 * minmod(ds_i - Z_i * du_i, ds - Z_i * du)
     s_j_plus = s_j - 0.5 * minmod(ds_j + Z_j * du_j, ds + Z_j * du)
     return s_i_plus, s_j_plus
+
+
+def heat_exchange_kept(diss, exch):
+    """beta X: the part of the pair-average split's heat exchange X that a pair keeps.
+
+    With the pair-average velocity both sides of a pair book the work T*.dU (dU = (U_j - U_i)/2
+    per side), so side i's heat, beyond its own stress's work sigma_i e.dU, is H_i = D/2 + X and
+    side j's is D/2 - X, where D = (2 T* - (sigma_i + sigma_j) e).dU is the pair's dissipation and
+    X = ((sigma_j - sigma_i) e / 2).dU the exchange: heat moves from the more compressed side to
+    the other while the pair closes (in a shock, the shock heating of the particle being
+    compressed; in a simple wave of equal impedances D/2 = |X| exactly, so the side behind gets
+    none). Sides that book H = D/2 +- beta X keep the pair's sum D for any beta, so total energy
+    stays conserved.
+
+    beta = 1 (the even split) except where the pair heats (D >= 0) and the exchange would leave
+    the giving side below zero (|X| > D/2); there beta = D / (2 |X|), so beta X = sign(X) D/2: the
+    giving side ends at zero heat and the other takes D. A pair that dissipates cools neither of
+    its particles: the limit of Owen's compatible energy (Int. J. Numer. Meth. Fluids 75, 749
+    (2014)), which shares a pair's work so that no particle's thermal energy is driven against
+    the pair's heating. A pair that cools (D < 0, where the impedances differ across a strong
+    shock) keeps the even split, which is what heats the particle being shocked there
+    (docs/tension.md)."""
+    capped = (diss >= 0.0) & (2.0 * ops.absolute(exch) > diss)
+    return ops.where(capped, ops.where(exch > 0.0, 0.5 * diss, -0.5 * diss), exch)

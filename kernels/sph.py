@@ -47,21 +47,23 @@ left e = -15 MJ/kg at the laser-driven face and -11 MJ/kg in a jittered 2D pisto
 loop guard). The ablator scene (polystyrene, pressure drive) runs "contact". Both are a
 compile-time switch.
 
-The pair's work beside a failed particle. With the pair-average velocity both sides of a pair
-book the same work, T*.(U_j - U_i)/2. Side i's stress does sigma_i e.(U_j - U_i)/2 of it, so its
-heat is (T* - sigma_i e).(U_j - U_i)/2, which holds the exchange (sigma_j - sigma_i) e.(U_j -
-U_i)/4: heat moves from the more compressed side to the other while the pair closes. In a shock
-that is the shock heating of the particle being compressed, and in a steady wave every particle
-gives back what it took. But where a compressed solid expands into a failed (spalled) particle at
-zero pressure, nothing gives it back: the solid's heat drains into the crushed failed material
-until its e falls below zero. Across a failed particle's contact (spall on) each side therefore
-books its own stress's work and half of the pair's dissipation, de_i = (T* + (sigma_i - sigma_j)
-e / 2).(U_j - U_i)/2 (a split of the pair work between the two sides, the idea of Owen's
-compatible energy, Int. J. Numer. Meth. Fluids 75, 749 (2014)); the two sides' work still sums to
-T*.(U_j - U_i), so total energy stays conserved. Everywhere else the even split stays: applied to
-every pair, this split took the shock heating from the particle being shocked where the
-impedances differ (a tin sample at D = 0.5 went to e = -0.43 MJ/kg behind its shock; the 3e13
-W/cm^2 diamond column's precursor read 4 % high), docs/tension.md.
+The pair's heat. With the pair-average velocity both sides of a pair book the same work,
+T*.(U_j - U_i)/2. Side i's stress does sigma_i e.(U_j - U_i)/2 of it, so its heat is
+(T* - sigma_i e).(U_j - U_i)/2 = D/2 + X: half the pair's dissipation D and the exchange
+X = ((sigma_j - sigma_i) e/2).(U_j - U_i)/2, which moves heat from the more compressed side to the
+other while the pair closes. In a shock that is the shock heating of the particle being
+compressed, and in a wave every particle gives back what it took. But where a compressed solid
+expands into a failed (spalled) particle at zero pressure, or the releases from new crack faces
+run through compressed material, nothing gives it back: the solid's heat drains until its e falls
+below zero. So a pair that dissipates (D >= 0) keeps of the exchange only what leaves neither side
+below zero heat (``riemann.heat_exchange_kept``: the idea of Owen's compatible energy, Int. J.
+Numer. Meth. Fluids 75, 749 (2014)), and across a failed particle's contact (spall on) each side
+takes its own stress's work and half of D, de_i = (T* + (sigma_i - sigma_j) e / 2).(U_j - U_i)/2.
+The two sides' work still sums to T*.(U_j - U_i), so total energy stays conserved. In waves and
+shocks the even split leaves both sides >= 0 already, so the runs of every compression validation
+are unchanged bit for bit; where D < 0 (impedances that differ across a strong shock) the even
+split stays: it heats the particle being shocked there (taking the exchange out of every pair took
+a tin sample at D = 0.5 to e = -0.43 MJ/kg behind its shock, docs/tension.md).
 
 Second-order contact states (``reconstruction = "second"``; "first" takes the particles' own).
 A gather before the rates (``_gather(gradients=True)``) computes each particle's corrected
@@ -778,14 +780,20 @@ class ContactSPH:
             # that as piston work)
             wc = w * 2.0 / (ni + self.clamped_norm(j)) * ti.select(wall_i + wall_j > 1.5, 0.0, 1.0)
             dU = wc * T_star
-            # the work: the pair-average velocity's even split, except across a failed particle's
-            # contact, where each side takes its own stress's work and half of the pair's
-            # dissipation, (T* + (sigma_i - sigma_j).e / 2).dUr (module docstring)
-            T_work = T_star
-            if ti.static(self.cfg.spall and self.cfg.continuity == "average"):
-                if wall_i + wall_j < 0.5 and self.s.failed[i] + self.s.failed[j] > 0:
-                    T_work = T_star + 0.5 * ((sig_i - sig_j) @ e)
-            de = wc * T_work.dot(dUr)
+            # the work: the pair-average velocity's even split T*.dUr, with its heat exchange
+            # X = (sigma_j - sigma_i) e / 2 . dUr capped where it would leave a side of a dissipating
+            # pair below zero heat, and none across a failed particle's contact (module docstring)
+            work = T_star.dot(dUr)
+            if ti.static(self.cfg.continuity == "average"):
+                if wall_i + wall_j < 0.5:
+                    own_work, nb_work = (sig_i @ e).dot(dUr), (sig_j @ e).dot(dUr)
+                    exch = 0.5 * (nb_work - own_work)
+                    kept = riemann.heat_exchange_kept(2.0 * work - own_work - nb_work, exch)
+                    if ti.static(self.cfg.spall):
+                        if self.s.failed[i] + self.s.failed[j] > 0:
+                            kept = 0.0
+                    work += kept - exch
+            de = wc * work
             if opened:  # an open crack: no traction, no volume change, no work across it
                 dL = ti.Matrix.zero(self.real, self.dim, self.dim)
                 dU = ti.Vector.zero(self.real, self.dim)

@@ -87,6 +87,49 @@ def test_riemann_contact_state():
     assert st == pytest.approx(3.0 + Zi * (5.0 - ui)) and ut == 5.0
 
 
+def pair_heats(u_i, u_j, s_i, s_j, Z_i, Z_j):
+    """The 1D contact's dissipation D, exchange X, the share of it kept and each side's heat under
+    the pair-average work (riemann.heat_exchange_kept's notation): dU = (u_j - u_i)/2 per side."""
+    _, s_star = riemann.contact_state(u_i, u_j, s_i, s_j, Z_i, Z_j)
+    dU = 0.5 * (u_j - u_i)
+    diss = (2.0 * s_star - (s_i + s_j)) * dU
+    exch = 0.5 * (s_j - s_i) * dU
+    kept = riemann.heat_exchange_kept(diss, exch)
+    beta = np.where(exch != 0.0, kept / np.where(exch != 0.0, exch, 1.0), 1.0)
+    return diss, exch, beta, 0.5 * diss + kept, 0.5 * diss - kept
+
+
+def test_heat_exchange_kept_keeps_the_even_split_in_waves_and_no_side_below_zero():
+    Z = 40.0
+    # a simple compression wave (j ahead at rest, i behind at u = 1 km/s, s = -Z u): the even split,
+    # all of the pair's heat on the particle being compressed, none on the one behind
+    diss, exch, beta, h_i, h_j = pair_heats(1.0, 0.0, -Z * 1.0, 0.0, Z, Z)
+    assert beta == 1.0 and diss == pytest.approx(Z * 0.5) and h_i == pytest.approx(0.0, abs=1e-12)
+    # a compressed particle (40 GPa) closing slowly on one at zero stress (a crushed, failed
+    # neighbour): the even split would cool the compressed side; capped, it keeps zero heat and
+    # the other side takes the pair's whole dissipation
+    diss, exch, beta, h_i, h_j = pair_heats(0.1, 0.0, -40.0, 0.0, Z, Z)
+    h_even_i = 0.5 * diss + exch
+    assert diss > 0.0 and h_even_i < 0.0
+    assert 0.0 < beta < 1.0 and h_i == pytest.approx(0.0, abs=1e-12) and h_j == pytest.approx(diss)
+    # impedances that differ across a strong shock can give a cooling pair (D < 0): even split
+    diss, exch, beta, h_i, h_j = pair_heats(0.5, 0.0, -120.0, 0.0, 40.0, 10.0)
+    assert diss < 0.0 and beta == 1.0
+    # any pair: the two heats sum to D; where D >= 0 neither is below zero, and beta < 1 only
+    # where the even split would have left one below zero
+    rng = np.random.default_rng(7)
+    u_i, u_j = rng.uniform(-2, 2, 2000), rng.uniform(-2, 2, 2000)
+    s_i, s_j = rng.uniform(-100, 20, 2000), rng.uniform(-100, 20, 2000)
+    Z_i, Z_j = rng.uniform(5, 80, 2000), rng.uniform(5, 80, 2000)
+    diss, exch, beta, h_i, h_j = pair_heats(u_i, u_j, s_i, s_j, Z_i, Z_j)
+    assert np.all((beta >= 0.0) & (beta <= 1.0))
+    np.testing.assert_allclose(h_i + h_j, diss, rtol=1e-12, atol=1e-12)
+    heating = diss >= 0.0
+    assert np.all(np.minimum(h_i, h_j)[heating] >= -1e-9 * np.abs(diss[heating]).max())
+    even_ok = np.minimum(0.5 * diss + exch, 0.5 * diss - exch) >= 0.0
+    assert np.all(beta[even_ok | ~heating] == 1.0) and np.any(beta < 1.0)
+
+
 @pytest.mark.parametrize("dim", [1, 2])
 def test_cubic_spline_normalised_and_derivative(dim):
     h = 0.7

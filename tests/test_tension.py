@@ -92,6 +92,10 @@ def test_pullback_reads_a_synthetic_history():
     assert pb["delta_kms"] == pytest.approx(delta, rel=2e-2)
     assert pb["spall_strength_GPa"] == pytest.approx(0.5 * rho0 * c_b * (du + delta), rel=1e-2)
     assert pb["spall_strength_elastic_GPa"] == pytest.approx(0.5 * rho0 * c_l * du, rel=1e-3)
+    # a later rise above the peak with no pullback after it (in 2D, the scab driven on by the
+    # waves from the spot's edge) leaves the pullback of the pulse's peak as it was
+    later = dg.pullback(t, np.where(t > 2.0, u + 0.8 * (t - 2.0), u), rho0, c_b, c_l)
+    assert later["delta_u_fs_kms"] == pytest.approx(du, rel=1e-3) and later["pullback_ns"] == pb["pullback_ns"]
     flat = dg.pullback(t, np.interp(t, [0, 1, 1.05, 3], [0, 0, 1.3, 0.2]), rho0, c_b, c_l)
     assert flat["delta_u_fs_kms"] is None  # the face slows down and never speeds up again: no spall signal
 
@@ -291,11 +295,12 @@ def test_a_solid_expanding_into_failed_material_keeps_its_heat():
     """A linear plate driven at 40 GPa whose rear half has failed and lies crushed at 0.9 rho0
     (P = 0 until it is compacted): the compressed intact plate expands into it. Each intact
     particle's heat, the energy equation's remainder r = int (de/dt + P theta_dot / rho) dt, must
-    not fall by more than 5 % of the pulse's energy scale sigma0^2 / (2 rho0^2 c^2) (0.21 MJ/kg).
+    not fall by more than 1 % of the pulse's energy scale sigma0^2 / (2 rho0^2 c^2) (0.21 MJ/kg).
     The pair-average scheme's even split of a pair's work used to move heat from the compressed
     side into the failed one: r = -0.032 MJ/kg at the interface (15 %); with each side of a failed
-    contact booking its own stress's work and half the dissipation it is -0.0066 (3 %, the exchange
-    left between intact pairs there; docs/tension.md)."""
+    contact booking its own stress's work and half the dissipation, -0.0066 (3 %: the exchange
+    left between intact pairs behind it); with the exchange capped on every pair so that a pair
+    that dissipates cools neither side (riemann.heat_exchange_kept), +0.0035 (docs/tension.md)."""
     use_runtime("f64")
     length, sigma0 = 20.0, 40.0
     sim = spall.setup(D_um=0.1, length_um=length, sigma0_GPa=sigma0, tau_ns=100.0,
@@ -318,7 +323,7 @@ def test_a_solid_expanding_into_failed_material_keeps_its_heat():
     print(f"intact particles' heat: lowest {heat[intact].min():+.4f} MJ/kg (scale {scale:.3f}), median "
           f"{np.median(heat[intact]):+.4f}; failed {np.median(heat[g['failed'] > 0]):+.2e}")
     assert np.count_nonzero(g["failed"]) == np.count_nonzero(failed)  # nothing else failed
-    assert heat[intact].min() > -0.05 * scale
+    assert heat[intact].min() > -0.01 * scale
 
 
 def test_the_tension_options_reach_the_scene_and_its_material():
@@ -366,4 +371,28 @@ def test_a_2d_slab_that_spalls_keeps_its_energy_books():
     start = sim.energy_books()
     sim.run(7.0)
     assert np.count_nonzero(sim.state.failed.to_numpy()) > 0
+    assert books_error(sim, start) < 1e-12
+
+
+def test_the_210um_target_in_2d_spalls_to_20ns_with_no_intact_particle_below_zero_heat():
+    """The experiment's 210 um target in 2D at D = 2 um, 7e12 W/cm^2, spall on, to 20 ns: ~4,400
+    of its particles fail from 12.5 ns on (the rear face spalls, the lateral releases meet), and
+    the releases from the new crack faces run through compressed material. No intact particle's e
+    falls below the slack of a released face. While the even split's heat exchange could cool a
+    side of a dissipating pair, the intact particle at (77, 114) um went from +0.005 to -0.029
+    MJ/kg between 19 and 20 ns (the D = 1 runs stopped on the loop guard at 17.75 and 18.53 ns);
+    with the exchange capped (riemann.heat_exchange_kept) the lowest reads +0.012 at 20 ns (+0.008
+    at 17.5 ns; docs/tension.md).
+    Energy is conserved to round-off."""
+    use_runtime("f64")
+    sim = diamond.setup(diamond.DiamondScene(dim=2, D_um=2.0, depth_um=210.0, intensity_W_cm2=7e12,
+                                             t_end_ns=20.0, spall=True))
+    start = sim.energy_books()
+    sim.run(20.0)
+    g = sim.state.download(["e", "failed", "drive", "U"])
+    intact = (g["drive"] < 0) & (g["failed"] == 0)
+    u_max = float(np.sqrt((g["U"] ** 2).sum(axis=1)).max())
+    print(f"failed {np.count_nonzero(g['failed'])}, lowest intact e {g['e'][intact].min():+.4f} MJ/kg")
+    assert np.count_nonzero(g["failed"]) > 1000
+    assert g["e"][intact].min() > lowest_released_e_MJkg(u_max)
     assert books_error(sim, start) < 1e-12
