@@ -60,10 +60,11 @@ below zero heat (``riemann.heat_exchange_kept``: the idea of Owen's compatible e
 Numer. Meth. Fluids 75, 749 (2014)), and across a failed particle's contact (spall on) each side
 takes its own stress's work and half of D, de_i = (T* + (sigma_i - sigma_j) e / 2).(U_j - U_i)/2.
 The two sides' work still sums to T*.(U_j - U_i), so total energy stays conserved. In waves and
-shocks the even split leaves both sides >= 0 already, so the runs of every compression validation
-are unchanged bit for bit; where D < 0 (impedances that differ across a strong shock) the even
-split stays: it heats the particle being shocked there (taking the exchange out of every pair took
-a tin sample at D = 0.5 to e = -0.43 MJ/kg behind its shock, docs/tension.md).
+shocks the even split mostly leaves both sides >= 0 already (a simple wave of equal impedances
+gives the side behind exactly zero), so the compression validations move by at most 0.1 %;
+where D < 0 (impedances that differ across a strong shock) the even split stays: it heats the
+particle being shocked there (taking the exchange out of every pair took a tin sample at D = 0.5
+to e = -0.43 MJ/kg behind its shock, docs/tension.md).
 
 Second-order contact states (``reconstruction = "second"``; "first" takes the particles' own).
 A gather before the rates (``_gather(gradients=True)``) computes each particle's corrected
