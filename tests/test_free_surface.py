@@ -118,6 +118,10 @@ def test_summary_of_a_synthetic_history():
     lone = dg.free_surface_summary(t, decaying, mat, 1.3, V_elastic_kms=19.0)
     assert lone["plastic_arrival_ns"] is None
     assert lone["u_fs_elastic_kms"] == pytest.approx(2.6)
+    # ... also where it spalls: its top, a pullback, then the scab driven above the top later (2D)
+    spalled = np.interp(t, [0, 4, 4.05, 5, 6, 6.5, 8, 9, 10], [0, 0, 2.6, 2.6, 2.1, 2.4, 2.4, 2.8, 2.8])
+    scab = dg.free_surface_summary(t, spalled, mat, 1.3, V_elastic_kms=19.0)
+    assert scab["u_fs_elastic_kms"] == pytest.approx(2.6) and scab["delta_u_fs_kms"] == pytest.approx(0.5)
     quiet = dg.free_surface_summary(t, np.zeros_like(t), mat, 1.3)
     assert all(v is None for k, v in quiet.items() if k != "u_fs_max_kms")
     hydro = dg.free_surface_summary(t, np.where(t >= 5.0, 4.0, 0.0), mat, 0.0)

@@ -231,7 +231,8 @@ def free_surface_summary(t_ns, u_fs_kms, material, u_hel_kms: float, V_elastic_k
       2 u_HEL (twice the precursor's particle velocity: the free surface doubles it); its level
       u_fs,el the median over the middle 40 % of the step, up to the plastic arrival (a lone
       precursor, which decays after the drive: up to the last sample within ELASTIC_TOP_BAND of
-      its highest u_fs, not the history's end, whose middle lies on the decay); the HEL from
+      its highest u_fs before the pullback, not the history's end, whose middle lies on the decay or
+      on a spalled scab's later motion); the HEL from
       it as an experiment reads it, sigma_HEL = rho0 V_el u_fs,el / 2 with the elastic wave's
       measured speed V_el (the momentum jump of a steady elastic wave, u = u_fs/2), and by the
       acoustic relation with c_l at rest (``sigma_HEL_acoustic_GPa``), which for diamond's HEL
@@ -259,8 +260,10 @@ def free_surface_summary(t_ns, u_fs_kms, material, u_hel_kms: float, V_elastic_k
         over = np.flatnonzero((u >= step * 1.1 + 0.1) & (np.arange(len(u)) > k_el))
         if len(over):
             k_end = int(over[0])
-        else:  # a lone precursor: its step ends where it leaves its top (it decays after the drive)
-            k_end = int(np.flatnonzero(u >= (1.0 - ELASTIC_TOP_BAND) * float(np.max(u[k_el:])))[-1])
+        else:  # a lone precursor: its step ends where it leaves its top (it decays after the drive),
+            # at the latest at the pullback (a later rise of a spalled scab is no part of it)
+            k_stop = len(u) if out["pullback_ns"] is None else max(int(np.searchsorted(t, out["pullback_ns"])), k_el) + 1
+            k_end = int(np.flatnonzero(u[:k_stop] >= (1.0 - ELASTIC_TOP_BAND) * float(np.max(u[k_el:k_stop])))[-1])
         span = np.arange(k_el, k_end + 1)
         mid = span[(t[span] >= t[k_el] + 0.3 * (t[k_end] - t[k_el])) & (t[span] <= t[k_el] + 0.7 * (t[k_end] - t[k_el]))]
         if len(mid):
