@@ -59,7 +59,12 @@ below zero. So a pair that dissipates (D >= 0) keeps of the exchange only what l
 below zero heat (``riemann.heat_exchange_kept``: the idea of Owen's compatible energy, Int. J.
 Numer. Meth. Fluids 75, 749 (2014)), and across a failed particle's contact (spall on) each side
 takes its own stress's work and half of D, de_i = (T* + (sigma_i - sigma_j) e / 2).(U_j - U_i)/2.
-The two sides' work still sums to T*.(U_j - U_i), so total energy stays conserved. In waves and
+The two sides' work still sums to T*.(U_j - U_i), so total energy stays conserved. A pair whose
+contact solve takes second-order states keeps the even split: its D is no longer the upwind
+dissipation but small and of either sign in smooth flow, where a cap switched on by D's sign took
+the reversible exchange out of half the pairs (a smooth elastic pulse went to e < 0; the two
+sides of a pair, or a pair and its mirror image, disagreed on D's sign by round-off, and the
+energy books read 1e-5). In waves and
 shocks the even split mostly leaves both sides >= 0 already (a simple wave of equal impedances
 gives the side behind exactly zero), so the compression validations move by at most 0.1 %;
 where D < 0 (impedances that differ across a strong shock) the even split stays: it heats the
@@ -783,10 +788,11 @@ class ContactSPH:
             dU = wc * T_star
             # the work: the pair-average velocity's even split T*.dUr, with its heat exchange
             # X = (sigma_j - sigma_i) e / 2 . dUr capped where it would leave a side of a dissipating
-            # pair below zero heat, and none across a failed particle's contact (module docstring)
+            # pair below zero heat, and none across a failed particle's contact; a pair with
+            # second-order contact states keeps the even split (module docstring)
             work = T_star.dot(dUr)
             if ti.static(self.cfg.continuity == "average"):
-                if wall_i + wall_j < 0.5:
+                if wall_i + wall_j < 0.5 and not second:
                     own_work, nb_work = (sig_i @ e).dot(dUr), (sig_j @ e).dot(dUr)
                     exch = 0.5 * (nb_work - own_work)
                     kept = riemann.heat_exchange_kept(2.0 * work - own_work - nb_work, exch)
