@@ -62,9 +62,9 @@ takes its own stress's work and half of D, de_i = (T* + (sigma_i - sigma_j) e / 
 The two sides' work still sums to T*.(U_j - U_i), so total energy stays conserved. A pair whose
 contact solve takes second-order states keeps the even split: its D is no longer the upwind
 dissipation but small and of either sign in smooth flow, where a cap switched on by D's sign took
-the reversible exchange out of many pairs (a smooth elastic pulse went to e < 0; the two
-sides of a pair, or a pair and its mirror image, disagreed on D's sign by round-off, and the
-energy books read 1e-5). In waves and
+the reversible exchange out of many pairs (a smooth elastic pulse went to e < 0, the energy
+books read 1e-5: likely the two sides of a pair, or a pair and its image, taking D's sign
+differently by round-off). In waves and
 shocks the even split mostly leaves both sides >= 0 already (a simple wave of equal impedances
 gives the side behind exactly zero), so the compression validations move by at most 0.1 %;
 where D < 0 (impedances that differ across a strong shock) the even split stays: it heats the
