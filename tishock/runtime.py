@@ -172,11 +172,12 @@ def restart_if_idle() -> bool:
     ids only grow within a start (a freed field's id is not reused). So the second simulation of a
     process (a script's next scene, a test session's next test) never finds its kernels in the
     cache, however often the same scene was run before, and compiles them anew (13-16 s to build
-    a small 2D scene on the 2-core machine of docs/speed.md, against 2.5-4.5 s cached). Built right after a start, a simulation gets the same ids as
-    any other built so, and the same scene loads its kernels from the cache. Fields still alive
-    (a simulation not closed, or not yet collected) keep Taichi running: their simulation's
-    kernels are compiled as before. Only tishock's own fields (kernels.fields) are counted: a
-    Taichi field a script made itself does not survive the restart."""
+    a small 2D scene on the 2-core machine of docs/speed.md, against 2.5-4.5 s cached). Built
+    right after a start, a simulation gets the same ids as any other built so, and the same scene
+    loads its kernels from the cache. Fields still alive (a simulation not closed, or not yet
+    collected) keep Taichi running: their simulation's kernels are compiled as before. Only
+    tishock's own fields (kernels.fields) are counted: a Taichi field a script made itself does
+    not survive the restart."""
     import gc
 
     from tishock.kernels import fields
