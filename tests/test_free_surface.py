@@ -41,8 +41,8 @@ def test_the_history_is_recorded_at_every_step(thin_run):
 
 def test_the_elastic_step_gives_the_exact_HEL(thin_run):
     """The free surface doubles the precursor's particle velocity (u_fs = 2 u_HEL within 0.5 %,
-    measured 2.575 against 2.577) and sigma_HEL = rho0 V_el u_fs/2 reads the exact HEL stress
-    within 2 % (measured +1.2 %: 87.5 against 86.5 GPa); the acoustic form with c_l at rest reads
+    measured 2.586 against 2.577) and sigma_HEL = rho0 V_el u_fs/2 reads the exact HEL stress
+    within 2 % (measured +1.6 %: 87.9 against 86.5 GPa); the acoustic form with c_l at rest reads
     9 % low, as the docstring of free_surface_summary says."""
     fs = io.read_json(thin_run / "summary.json")["free_surface"]
     hel = exact.hel_state(materials.get("diamond"))
@@ -122,6 +122,20 @@ def test_summary_of_a_synthetic_history():
     spalled = np.interp(t, [0, 4, 4.05, 5, 6, 6.5, 8, 9, 10], [0, 0, 2.6, 2.6, 2.1, 2.4, 2.4, 2.8, 2.8])
     scab = dg.free_surface_summary(t, spalled, mat, 1.3, V_elastic_kms=19.0)
     assert scab["u_fs_elastic_kms"] == pytest.approx(2.6) and scab["delta_u_fs_kms"] == pytest.approx(0.5)
+    # the 210 um sample in 1D: a smeared jump whose tail closes on the exact plateau, then the
+    # decayed plastic wave's ramp above it and a pullback (the level read the ramp, +2.6 %, when it
+    # was the middle of the span up to the pullback)
+    ramp = np.interp(t, [0, 5, 6.5, 9, 9.3, 10], [0, 0, 0.16, -0.3, 0.1, 0.1])
+    tail = np.where(t >= 4.0, 2.577 * (1.0 - 0.5 * np.exp(-(t - 4.0) / 0.05)), 2.577 * 0.5 * np.exp((t - 4.0) / 0.02))
+    one_d = dg.free_surface_summary(t, tail + ramp, mat, 1.3, V_elastic_kms=19.0)
+    assert one_d["delta_u_fs_kms"] is not None and one_d["plastic_arrival_ns"] is None
+    assert one_d["u_fs_elastic_kms"] == pytest.approx(2.577, rel=1e-3)
+    # a smeared step that goes on rising slowly (2D): its knee, where the rise has slowed to a tenth
+    knee = np.interp(t, [0, 4, 4.6, 7, 8], [0, 0, 2.4, 2.64, 2.64])
+    assert dg.free_surface_summary(t, knee, mat, 1.3)["u_fs_elastic_kms"] == pytest.approx(2.4, rel=3e-3)
+    # a rise that rounds off into its top with no knee (2D at D = 2): the top
+    rounded = np.where(t >= 4.0, 2.6 * np.sin(0.5 * np.pi * np.clip((t - 4.0) / 1.5, 0.0, 1.0)), 0.0)
+    assert dg.free_surface_summary(t, rounded, mat, 1.3)["u_fs_elastic_kms"] == pytest.approx(2.6, rel=1e-3)
     quiet = dg.free_surface_summary(t, np.zeros_like(t), mat, 1.3)
     assert all(v is None for k, v in quiet.items() if k != "u_fs_max_kms")
     hydro = dg.free_surface_summary(t, np.where(t >= 5.0, 4.0, 0.0), mat, 0.0)

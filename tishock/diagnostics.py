@@ -220,8 +220,31 @@ def local_speeds(t_ns, y_um, half_window_ns: float = 0.5) -> np.ndarray:
     return out
 
 
-#: a lone precursor's step ends at its last sample within this fraction of its highest u_fs
-ELASTIC_TOP_BAND = 0.05
+#: the elastic step's rise has ended where its rate has fallen to this fraction of the rate at
+#: the arrival (:func:`_step_top`)
+ELASTIC_KNEE_RATE = 0.1
+#: the rise rate is a centred difference over this many samples either side
+RATE_HALF_WINDOW = 3
+
+
+def _step_top(t: np.ndarray, u: np.ndarray, k_el: int, k_stop: int) -> int:
+    """The sample where the elastic step's rise ends, the step's level: from the arrival k_el on,
+    the first sample where the rise rate du/dt (a centred difference over +-RATE_HALF_WINDOW
+    samples) has fallen to ELASTIC_KNEE_RATE of its rate at the arrival (the knee), then on while
+    the rate still falls and stays above zero (a smeared jump's tail closing on its plateau). So a
+    step that reaches a plateau reads the plateau (however it goes on: a later ramp, a decay, a
+    pullback), a smeared step that goes on rising more slowly reads its knee, and one that rounds
+    off into its top reads the top. At the latest k_stop."""
+    n = len(u)
+    k = np.arange(n)
+    lo, hi = np.maximum(k - RATE_HALF_WINDOW, 0), np.minimum(k + RATE_HALF_WINDOW, n - 1)
+    rate = (u[hi] - u[lo]) / (t[hi] - t[lo])
+    top = k_el
+    while top < k_stop and rate[top] > ELASTIC_KNEE_RATE * rate[k_el]:
+        top += 1
+    while top < k_stop and 0.0 < rate[top + 1] < rate[top]:
+        top += 1
+    return top
 
 
 def free_surface_summary(t_ns, u_fs_kms, material, u_hel_kms: float, V_elastic_kms: float | None = None) -> dict:
@@ -229,14 +252,12 @@ def free_surface_summary(t_ns, u_fs_kms, material, u_hel_kms: float, V_elastic_k
 
     - The elastic step (a material with strength): arrival where u_fs first reaches half the step
       2 u_HEL (twice the precursor's particle velocity: the free surface doubles it); its level
-      u_fs,el the median over the middle 40 % of the step, up to the plastic arrival (a lone
-      precursor, which decays after the drive: up to the last sample within ELASTIC_TOP_BAND of
-      its highest u_fs before the pullback, not the history's end, whose middle lies on the decay or
-      on a spalled scab's later motion); the HEL from
-      it as an experiment reads it, sigma_HEL = rho0 V_el u_fs,el / 2 with the elastic wave's
-      measured speed V_el (the momentum jump of a steady elastic wave, u = u_fs/2), and by the
-      acoustic relation with c_l at rest (``sigma_HEL_acoustic_GPa``), which for diamond's HEL
-      reads 9 % low: its elastic wave runs at 19.1 km/s, c_l at rest is 17.4.
+      u_fs,el where its rise ends (:func:`_step_top`), before the plastic arrival (a lone
+      precursor: before the pullback); the HEL from it as an experiment reads it, sigma_HEL =
+      rho0 V_el u_fs,el / 2 with the elastic wave's measured speed V_el (the momentum jump of a
+      steady elastic wave, u = u_fs/2), and by the acoustic relation with c_l at rest
+      (``sigma_HEL_acoustic_GPa``), which for diamond's HEL reads 9 % low: its elastic wave runs
+      at 19.1 km/s, c_l at rest is 17.4.
     - The plastic arrival: where u_fs first exceeds the step by 0.1 of it + 0.1 km/s (without
       strength, where it first reaches half its maximum).
     - The pullback after the peak and the spall strength it implies (:func:`pullback`, with c_b
@@ -259,17 +280,12 @@ def free_surface_summary(t_ns, u_fs_kms, material, u_hel_kms: float, V_elastic_k
         out["elastic_arrival_ns"] = float(t[k_el])
         over = np.flatnonzero((u >= step * 1.1 + 0.1) & (np.arange(len(u)) > k_el))
         if len(over):
-            k_end = int(over[0])
-        else:  # a lone precursor: its step ends where it leaves its top (it decays after the drive),
-            # at the latest at the pullback (a later rise of a spalled scab is no part of it)
-            k_stop = len(u) if out["pullback_ns"] is None else max(int(np.searchsorted(t, out["pullback_ns"])), k_el) + 1
-            k_end = int(np.flatnonzero(u[:k_stop] >= (1.0 - ELASTIC_TOP_BAND) * float(np.max(u[k_el:k_stop])))[-1])
-        span = np.arange(k_el, k_end + 1)
-        mid = span[(t[span] >= t[k_el] + 0.3 * (t[k_end] - t[k_el])) & (t[span] <= t[k_el] + 0.7 * (t[k_end] - t[k_el]))]
-        if len(mid):
-            u_el = float(np.median(u[mid]))
-            out.update(u_fs_elastic_kms=u_el, sigma_HEL_acoustic_GPa=0.5 * material.rho0 * c_l * u_el,
-                       sigma_HEL_GPa=None if V_elastic_kms is None else 0.5 * material.rho0 * V_elastic_kms * u_el)
+            k_stop = int(over[0])
+        else:  # a lone precursor: at the latest at the pullback
+            k_stop = len(u) - 1 if out["pullback_ns"] is None else max(int(np.searchsorted(t, out["pullback_ns"])), k_el)
+        u_el = float(u[_step_top(t, u, k_el, k_stop)])
+        out.update(u_fs_elastic_kms=u_el, sigma_HEL_acoustic_GPa=0.5 * material.rho0 * c_l * u_el,
+                   sigma_HEL_GPa=None if V_elastic_kms is None else 0.5 * material.rho0 * V_elastic_kms * u_el)
         if len(over):
             out["plastic_arrival_ns"] = float(t[over[0]])
         return out
