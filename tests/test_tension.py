@@ -224,7 +224,9 @@ FIRST_ORDER_PEAK = (
     "39.1, 37.2, 35.1, 33.8 GPa at 1, 5, 15, 25 um for 40 GPa, converging as ~D^0.4): the free surface's "
     "peak reads 17 % (D = 0.1) to 22 % (D = 0.2) low, the pullback 12-17 % low, the scab 15-25 % thick; "
     "with the second-order contact states (reconstruction = second, docs/second_order.md) the peak is 2.5-9 % low "
-    "and the scab within 3 % at D = 0.05-0.2, but the pullback stays 7-14 % low and the failure 13-42 % late")
+    "and the scab within 3 % at D = 0.05-0.2, but the pullback stays 7-14 % low and the failure 13-42 % late. "
+    "All four within 5 % need the front to reach the face no wider than ~0.12 um (10-90 %), under one particle "
+    "spacing at D = 0.2 (docs/tension.md); it arrives 10-14 D wide in second order, 21-44 D in first")
 
 
 @pytest.mark.xfail(strict=True, reason=FIRST_ORDER_PEAK)
