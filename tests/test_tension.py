@@ -96,6 +96,13 @@ def test_pullback_reads_a_synthetic_history():
     # waves from the spot's edge) leaves the pullback of the pulse's peak as it was
     later = dg.pullback(t, np.where(t > 2.0, u + 0.8 * (t - 2.0), u), rho0, c_b, c_l)
     assert later["delta_u_fs_kms"] == pytest.approx(du, rel=1e-3) and later["pullback_ns"] == pb["pullback_ns"]
+    # the scab's ringing peaking above the pulse's peak, with a smaller dip after it (second order
+    # in 1D; the highest peak that a pullback follows read that dip, 0.22 km/s against 0.51), and
+    # a ripple before the peak: the pulse's pullback, the largest drop
+    ringing = np.interp(t, [0.0, 0.5, 0.55, 0.7, 0.8, 1.0, 1.05, 1.4, 1.5, 1.6, 1.8, 2.0, 2.2, 3.0],
+                        [0.0, 0.0, 1.0, 1.0, 0.95, 1.05, 1.3, 0.775, 1.075, 1.45, 1.25, 1.4, 1.4, 1.4])
+    ring = dg.pullback(t, ringing, rho0, c_b, c_l)
+    assert ring["delta_u_fs_kms"] == pytest.approx(du, rel=1e-3) and ring["pullback_ns"] == pytest.approx(1.4, abs=2e-3)
     flat = dg.pullback(t, np.interp(t, [0, 1, 1.05, 3], [0, 0, 1.3, 0.2]), rho0, c_b, c_l)
     assert flat["delta_u_fs_kms"] is None  # the face slows down and never speeds up again: no spall signal
 

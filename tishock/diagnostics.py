@@ -348,10 +348,11 @@ def pullback(t_ns, u_fs_kms, rho0: float, c_b_kms: float, c_l_kms: float) -> dic
 
     After the peak u_max the face slows down as the release behind the pulse arrives, until the
     compression sent back by the spall plane speeds it up again: the pullback minimum u_min is the
-    lowest u_fs before it rises by PULLBACK_RISE_FRACTION of the drop. The peak is the highest
-    one that such a pullback follows (:func:`_pullbacks`): a later rise above it with no pullback
-    after it (in 2D the scab driven by the waves from the spot's edge) is not the pulse. Then
-    Delta u_fs = u_max - u_min and
+    lowest u_fs before it rises by PULLBACK_RISE_FRACTION of the drop. Of the history's (peak,
+    minimum, rise) events (:func:`_pullbacks`) it is the one with the largest drop: not a ripple
+    on the elastic step or the plastic ramp before it, nor the scab's ringing after it, whose peak
+    can stand higher (second order in 1D), nor a later rise above it with no pullback after it
+    (in 2D the scab driven by the waves from the spot's edge). Then Delta u_fs = u_max - u_min and
 
         sigma_sp = 1/2 rho0 c_b (Delta u_fs + delta),  delta = h (1/c_b - 1/c_l) u1 u2 / (u1 + u2)
 
@@ -369,7 +370,7 @@ def pullback(t_ns, u_fs_kms, rho0: float, c_b_kms: float, c_l_kms: float) -> dic
     events = _pullbacks(u) if len(u) >= 5 else []
     if not events:
         return out
-    k_max, k_min, k_rise = max(events, key=lambda ev: u[ev[0]])
+    k_max, k_min, k_rise = max(events, key=lambda ev: u[ev[0]] - u[ev[1]])
     du = float(u[k_max] - u[k_min])
     fall = np.arange(k_max, k_min + 1)
     fall = fall[(u[fall] <= u[k_max] - 0.2 * du) & (u[fall] >= u[k_min] + 0.2 * du)]
