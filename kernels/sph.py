@@ -108,8 +108,8 @@ Tension (``tension``): with ``artificial_stress`` = eps > 0, a pair where either
 positive principal stress adds the traction (f^4 - kf_ij) (R_i + R_j)/2 . e against the SPH
 tensile instability (kf: the share of the kernel normalisation f^4 weights, from the previous
 evaluation, so a regular lattice feels none of it). With ``spall``, a sample particle whose
-largest principal stress exceeds its material's spall strength fails (no deviator, no shear
-modulus, P >= 0); a contact of a failed particle that would pull opens (no traction, volume
+largest principal stress exceeds its material's spall strength (with "principal_tensile_mean",
+only under a tensile mean stress) fails (no deviator, no shear modulus, P >= 0); a contact of a failed particle that would pull opens (no traction, volume
 change or work across it), and a contact with a side without shear modulus slips (no tangential
 strain from it).
 
@@ -245,7 +245,8 @@ class ContactSPH:
         fs = self.fields = FieldSet()
         self.mat_eos = fs.field(ti.types.vector(N_EOS_PARAMS, real), self.n_mat)
         self.mat_str = fs.field(ti.types.vector(4, real), self.n_mat)  # (G, poisson, constant-poisson flag, Y)
-        self.mat_pmin, self.mat_c2_floor, self.mat_spall = (fs.field(real, self.n_mat) for _ in range(3))
+        self.mat_pmin, self.mat_c2_floor = (fs.field(real, self.n_mat) for _ in range(2))
+        self.mat_spall = fs.field(ti.types.vector(2, real), self.n_mat)  # (spall strength, tensile-mean flag)
         self.drive_table = fs.field(real, table.shape)
         self.drive_probe = fs.field(ti.i32, self.n_drive_cols)
         self.drive_col_v, self.drive_col_P = (fs.field(real, self.n_drive_cols) for _ in range(2))
@@ -260,11 +261,11 @@ class ContactSPH:
         self.mat_eos.from_numpy(padded.astype(_np(real)))
         self.mat_str.from_numpy(np.asarray(strength_params, dtype=_np(real)).reshape(self.n_mat, 4))
         # per material (rows of tension_limits): pressure floor, squared-sound-speed floor
-        # (cavitating fluids only) and spall strength (GPa; 1e30: none)
-        limits = np.asarray(tension_limits, dtype=np.float64).reshape(self.n_mat, 3)
+        # (cavitating fluids only), spall strength (GPa; 1e30: none) and its criterion's flag
+        limits = np.asarray(tension_limits, dtype=np.float64).reshape(self.n_mat, 4)
         self.mat_pmin.from_numpy(np.maximum(limits[:, 0], -1e30).astype(_np(real)))
         self.mat_c2_floor.from_numpy(limits[:, 1].astype(_np(real)))
-        self.mat_spall.from_numpy(np.minimum(limits[:, 2], 1e30).astype(_np(real)))
+        self.mat_spall.from_numpy(np.stack([np.minimum(limits[:, 2], 1e30), limits[:, 3]], axis=1).astype(_np(real)))
         self.drive_table.from_numpy(table.astype(_np(real)))
         self.drive_t0 = float(drive_t0_ns)
         self.drive_inv_dt = 1.0 / float(drive_dt_ns)
@@ -403,7 +404,8 @@ class ContactSPH:
     @ti.func
     def fail_in_tension(self, i):
         """Spall (module tension): a sample particle whose largest principal stress exceeds its
-        material's spall strength fails for good; a failed one has no deviator, no shear modulus
+        material's spall strength (under its criterion, :func:`tension.fails_in_tension`) fails
+        for good; a failed one has no deviator, no shear modulus
         and no tension (P >= 0), and its contacts carry no tension (:meth:`pair_terms`). Returns
         the failure flag."""
         if self.s.drive[i] < 0 and self.s.failed[i] == 0:
@@ -414,7 +416,8 @@ class ContactSPH:
                     sig1 = tension.largest_principal_uniaxial(self.s.P[i], S[0])
                 else:
                     sig1 = tension.largest_principal_plane(self.s.P[i], S[0], S[1], S[2])
-            if sig1 > self.mat_spall[self.s.mat[i]]:
+            limit = self.mat_spall[self.s.mat[i]]
+            if tension.fails_in_tension(sig1, self.s.P[i], limit[0], limit[1]):
                 self.s.failed[i] = 1
         if self.s.failed[i] != 0:
             self.s.P[i] = ti.max(self.s.P[i], 0.0)

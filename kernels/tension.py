@@ -17,7 +17,8 @@ r/D alone: a uniform stretch or compression leaves f (and the long-wave stiffnes
 
 Spall (a cutoff model): a particle whose largest principal stress (tension positive; the
 out-of-plane components from uniaxial or plane strain, see ``strength``) exceeds the material's
-spall strength fails for good: it carries no tension and no deviator, compression kept.
+spall strength fails for good: it carries no tension and no deviator, compression kept. The
+material's criterion "principal_tensile_mean" asks the mean stress to be tensile too (P < 0).
 """
 
 from __future__ import annotations
@@ -50,6 +51,18 @@ def artificial_stress_plane(s_xx, s_yy, s_xy, eps):
     inv = 1.0 / ops.maximum(rad, 1e-30)
     mean, half = 0.5 * (r1 + r2), 0.5 * (r1 - r2)
     return mean + half * dxx * inv, mean - half * dxx * inv, half * s_xy * inv
+
+
+def fails_in_tension(sig1, P, spall, tensile_mean):
+    """The spall criterion (module docstring): the largest principal stress sig1 (GPa, tension
+    positive) exceeds the spall strength, and, where ``tensile_mean`` is 1 (the material's
+    criterion "principal_tensile_mean"), the mean stress is tensile too, P < 0. Under the
+    criterion "principal" (tensile_mean 0) a released solid fails while still compressed once its
+    deviator alone lifts sig1 past the strength: at reverse yield under uniaxial strain
+    sig1 = -P + 2Y/3. Returns 1 where the particle fails, else 0 (written with :func:`ops.where`:
+    inside a kernel Python's ``and`` would not look at the values)."""
+    mean_allows = ops.where(tensile_mean > 0.5, ops.where(P < 0.0, 1, 0), 1)
+    return ops.where(sig1 > spall, mean_allows, 0)
 
 
 def largest_principal_uniaxial(P, s_xx):

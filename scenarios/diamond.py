@@ -12,8 +12,8 @@ of the laser pulse. Defaults are the paper's values.
 
 Tension: the artificial stress (eps = 0.1, tishock.kernels.tension) against the SPH tensile
 instability, on by default; spall at the material's spall strength (diamond 16.5 GPa), off by
-default (``spall``): in the 2D slab the failed particles' neighbours still lose energy and stop
-the run (docs/tension.md).
+default (``spall``): under the largest-principal-stress criterion released diamond that is still
+compressed fails in the 2D slab (``spall_criterion``; docs/tension.md).
 
 Numerics: the pair-average continuity and work (tishock.kernels.sph), CFL 0.3, h = 1.2 D. Work
 the scene does not need is left out: the 2D slab is simulated as its half x in [0, W/2] between two symmetry planes
@@ -95,8 +95,10 @@ class DiamondScene:
     integrator: str = "midpoint"  # "midpoint" (one rates evaluation per step) or "heun" (two; tishock.kernels.sph)
     reconstruction: str = "first"  # the contact states: the particles' own ("first") or extrapolated ("second")
     piston_contact: str = "slip"  # 2D: the piston lets the driven face slide ("slip") or holds it ("stick")
-    spall: bool = False  # the sample fails where its largest principal tension exceeds spall_GPa (docs/tension.md)
+    spall: bool = False  # the sample fails where its largest principal tension exceeds spall_GPa (docs/tension.md;
+    # under spall_criterion "principal_tensile_mean" only where its mean stress is tensile too)
     spall_GPa: float | None = None  # default: the material's (diamond 16.5 GPa, Abrosimov et al. 2014)
+    spall_criterion: str | None = None  # tishock.materials.SPALL_CRITERIA; default: the material's ("principal")
     n_piston_rows: int = 10
     half_slab: bool = True  # 2D: simulate x in [0, W/2] between two symmetry planes (the spot is symmetric)
     trim: bool = True  # leave out the part of the sample no wave can reach by t_end_ns
@@ -148,6 +150,8 @@ class DiamondScene:
             self._bad("n_piston_rows", ">= 3")
         if self.spall_GPa is not None and not (math.isfinite(self.spall_GPa) and self.spall_GPa > 0):
             self._bad("spall_GPa", "a finite number > 0 (GPa), or unset for the material's own")
+        if self.spall_criterion is not None and self.spall_criterion not in mat_lib.SPALL_CRITERIA:
+            self._bad("spall_criterion", f"one of {', '.join(mat_lib.SPALL_CRITERIA)}, or unset for the material's own")
 
     def _resolved(self) -> dict:
         """The fields that depend on others, resolved and checked: D_um (default by dim, at most
@@ -197,7 +201,8 @@ class DiamondScene:
 
     def build_material(self) -> Material:
         """The sample's material: diamond with the scene's EoS and strength, or the user's; its
-        spall strength the scene's ``spall_GPa`` (default the material's own), none without ``spall``."""
+        spall strength and criterion the scene's ``spall_GPa`` and ``spall_criterion`` (default the
+        material's own), none without ``spall``."""
         if self.material is not None:
             mat = mat_lib.from_dict(self.material, "scene.material")
         else:
@@ -210,6 +215,8 @@ class DiamondScene:
                 mat = base.with_strength(st)
         if not self.spall:
             return mat.with_spall(None)
+        if self.spall_criterion is not None:
+            mat = dataclasses.replace(mat, spall_criterion=self.spall_criterion)
         return mat if self.spall_GPa is None else mat.with_spall(self.spall_GPa)
 
     def solver_options(self) -> SolverOptions:

@@ -62,6 +62,33 @@ def test_largest_principal_stress_counts_the_lateral_components():
         assert tension.largest_principal_uniaxial(P, sxx) == pytest.approx(max(-P + sxx, -P - 0.5 * sxx))
 
 
+def test_spall_criteria_part_where_released_solid_is_still_compressed():
+    """A diamond particle at reverse yield under uniaxial strain, S_xx = +2Y/3 (Y = 70 GPa), still
+    compressed at P = 20 GPa: its largest principal stress -P + 2Y/3 = 26.7 GPa exceeds the
+    16.5 GPa spall strength, so "principal" fails it and "principal_tensile_mean" (P < 0 asked
+    too) does not. Under a tensile mean stress both fail it, and below the strength neither."""
+    Y, sp = 70.0, 16.5
+    sig1 = tension.largest_principal_uniaxial(20.0, 2.0 * Y / 3.0)
+    assert sig1 == pytest.approx(-20.0 + 2.0 * Y / 3.0)
+    assert tension.fails_in_tension(sig1, 20.0, sp, 0.0) and not tension.fails_in_tension(sig1, 20.0, sp, 1.0)
+    for flag in (0.0, 1.0):
+        assert tension.fails_in_tension(17.0, -17.0, sp, flag)  # a plain elastic tension (no deviator)
+        assert not tension.fails_in_tension(16.0, -16.0, sp, flag)
+    assert DIAMOND.tension_limits()[2:] == (sp, 0.0)
+    assert dataclasses.replace(DIAMOND, spall_criterion="principal_tensile_mean").tension_limits()[3] == 1.0
+    with pytest.raises(ValueError, match="spall_criterion='axial' is not allowed; choose one of principal, "
+                                         "principal_tensile_mean"):
+        dataclasses.replace(DIAMOND, spall_criterion="axial")
+    table = {"base": "diamond", "spall_criterion": "principal_tensile_mean"}
+    assert M.from_dict(table).spall_criterion == "principal_tensile_mean"
+    scene = diamond.DiamondScene(spall=True, spall_criterion="principal_tensile_mean")
+    assert scene.build_material().spall_criterion == "principal_tensile_mean"
+    assert diamond.DiamondScene(spall=True).build_material().spall_criterion == "principal"
+    with pytest.raises(ValueError, match="spall_criterion='mean' is not allowed; it must be one of principal, "
+                                         "principal_tensile_mean, or unset"):
+        diamond.DiamondScene(spall=True, spall_criterion="mean")
+
+
 def test_elastic_release_tension_is_acoustic_for_a_linear_material():
     """For the linear acoustic material (rho c = rho0 c at any strain) the simple-wave tension is
     Z u exactly; for diamond it is below Z0 u (the material softens in tension) and tends to Z0 u
@@ -405,3 +432,22 @@ def test_the_210um_target_in_2d_spalls_to_20ns_with_no_intact_particle_below_zer
     assert np.count_nonzero(g["failed"]) > 1000
     assert g["e"][intact].min() > lowest_released_e_MJkg(u_max)
     assert books_error(sim, start) < 1e-12
+
+
+def test_the_tensile_mean_criterion_fails_no_compressed_diamond_in_2d():
+    """The 210 um target in 2D at D = 2 um, 6e12 W/cm^2, spall on, to 12.3 ns: the elastic wave
+    reaches the rear face at ~12.1 ns, so no tension from the rear has come back past y = 205 um.
+    Under "principal" particles fail from 12.0 ns on in the bulk (191 by 12.3 ns at y < 150 um):
+    released diamond at reverse yield, still compressed, whose deviator alone lifts its largest
+    principal stress past 16.5 GPa. Under "principal_tensile_mean" none does (docs/tension.md)."""
+    use_runtime("f64")
+    failed_in_bulk = {}
+    for criterion in ("principal", "principal_tensile_mean"):
+        sim = diamond.setup(diamond.DiamondScene(dim=2, D_um=2.0, depth_um=210.0, t_end_ns=12.3, spall=True,
+                                                 spall_criterion=criterion))
+        sim.run(12.3)
+        g = sim.state.download(["x", "failed"])
+        failed_in_bulk[criterion] = int(np.count_nonzero((g["failed"] != 0) & (g["x"][:, 1] < 150.0)))
+    print(failed_in_bulk)
+    assert failed_in_bulk["principal"] > 50
+    assert failed_in_bulk["principal_tensile_mean"] == 0

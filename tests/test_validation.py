@@ -71,6 +71,8 @@ SCENE_CASES = [
     pytest.param(dict(gauges_um=(25.0, 250.0)), ["gauges_um=(25.0, 250.0)", "outside the sample [0, 200] um"],
                  id="gauges_um outside"),
     pytest.param(dict(n_piston_rows=2), ["n_piston_rows=2", ">= 3"], id="n_piston_rows=2"),
+    pytest.param(dict(spall=True, spall_criterion="mean"),
+                 ["spall_criterion='mean'", "one of principal, principal_tensile_mean"], id="spall_criterion=mean"),
     pytest.param(dict(D_um="0.1"), ["D_um='0.1'", "a number"], id="D_um='0.1' (a string)"),
     pytest.param(dict(dim=1.0), ["dim=1.0", "a whole number"], id="dim=1.0"),
     pytest.param(dict(trim="yes"), ["trim='yes'", "true or false"], id="trim='yes'"),

@@ -68,6 +68,10 @@ class Strength:
         return strength_formulas.shear_modulus(np.asarray(B_GPa, dtype=np.float64), G, eta, flag)
 
 
+#: the spall criteria of :attr:`Material.spall_criterion`
+SPALL_CRITERIA = ("principal", "principal_tensile_mean")
+
+
 @dataclass(frozen=True)
 class Material:
     """A named material: EoS, strength (None: a fluid), and the sources of its numbers."""
@@ -83,6 +87,11 @@ class Material:
     #: spall strength (GPa): where the largest principal tension exceeds it a particle fails (no
     #: tension, no deviator; tishock.kernels.tension); None: the material never fails
     spall_GPa: float | None = None
+    #: where it fails (one of SPALL_CRITERIA): "principal", wherever the largest principal stress
+    #: exceeds spall_GPa; "principal_tensile_mean", only where the mean stress is tensile too
+    #: (P < 0), so that released material still under compression, whose principal stress
+    #: exceeds spall_GPa only through its deviator (reverse yielding), does not fail
+    spall_criterion: str = "principal"
 
     def __post_init__(self):
         if self.P_min_GPa is not None:
@@ -90,6 +99,9 @@ class Material:
         if self.spall_GPa is not None and not (is_number(self.spall_GPa) and 0 < self.spall_GPa < 1e6):
             raise ValueError(f"Material {self.name}: spall_GPa={self.spall_GPa!r} is not allowed; it must be a "
                              "number > 0 (GPa), or unset for a material that never fails")
+        if self.spall_criterion not in SPALL_CRITERIA:
+            raise ValueError(f"Material {self.name}: spall_criterion={self.spall_criterion!r} is not allowed; "
+                             f"choose one of {', '.join(SPALL_CRITERIA)}")
 
     @property
     def rho0(self) -> float:
@@ -105,10 +117,12 @@ class Material:
         c2_ref = float(self.eos.state(self.rho0, self.eos.e_ref)[1])
         return (float(self.P_min_GPa), 0.01 * c2_ref)
 
-    def tension_limits(self) -> tuple[float, float, float]:
-        """(pressure floor GPa, squared-sound-speed floor, spall strength GPa): :meth:`cavitation`
-        and the spall strength (1e30 where the material never fails), the kernels' layout."""
-        return (*self.cavitation(), 1e30 if self.spall_GPa is None else float(self.spall_GPa))
+    def tension_limits(self) -> tuple[float, float, float, float]:
+        """(pressure floor GPa, squared-sound-speed floor, spall strength GPa, 1 where it fails only
+        under a tensile mean stress else 0): :meth:`cavitation`, the spall strength (1e30 where the
+        material never fails) and its criterion, the kernels' layout."""
+        return (*self.cavitation(), 1e30 if self.spall_GPa is None else float(self.spall_GPa),
+                1.0 if self.spall_criterion == "principal_tensile_mean" else 0.0)
 
     @property
     def has_strength(self) -> bool:
@@ -225,7 +239,7 @@ def from_dict(d: dict, where: str = "material") -> Material:
     Errors name the key, the value and what is allowed.
     """
     d = _table(where, d)
-    check_keys(where, d, ("name", "base", "eos", "strength", "source", "P_min_GPa", "spall_GPa"))
+    check_keys(where, d, ("name", "base", "eos", "strength", "source", "P_min_GPa", "spall_GPa", "spall_criterion"))
     base = get(d["base"], f"{where}.base") if "base" in d else None
     eos = base.eos if base is not None else None
     if "eos" in d:
@@ -245,8 +259,9 @@ def from_dict(d: dict, where: str = "material") -> Material:
         strength = _build(f"{where}.strength", Strength, spec)
     name = d.get("name", base.name if base is not None else "custom")
     spall = d.get("spall_GPa", base.spall_GPa if base is not None else None)
+    criterion = d.get("spall_criterion", base.spall_criterion if base is not None else "principal")
     return _build(where, Material, dict(name=name, eos=eos, strength=strength, source=d.get("source", "scene file"),
-                                        P_min_GPa=d.get("P_min_GPa"), spall_GPa=spall))
+                                        P_min_GPa=d.get("P_min_GPa"), spall_GPa=spall, spall_criterion=criterion))
 
 
 def _table(where: str, value) -> dict:

@@ -139,6 +139,7 @@ def format_report(summary: dict) -> str:
     sp = summary.get("spall")
     if sp is not None:
         where = "" if sp["failed_y_um"] is None else f", now at y = {sp['failed_y_um'][0]:.1f}..{sp['failed_y_um'][1]:.1f} um"
-        lines += ["", f"Spall (strength {sp['spall_GPa']} GPa): {sp['failed_particles']} particles failed"
+        criterion = f", criterion {sp['spall_criterion']}" if "spall_criterion" in sp else ""
+        lines += ["", f"Spall (strength {sp['spall_GPa']} GPa{criterion}): {sp['failed_particles']} particles failed"
                   + ("" if sp["first_seen_ns"] is None else f", first seen at {sp['first_seen_ns']:.1f} ns") + where]
     return "\n".join(lines) + "\n"

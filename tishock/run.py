@@ -108,14 +108,15 @@ class Gauges:
 
 
 def spall_summary(failed_rows, fields: dict, material, axis: int) -> dict:
-    """The sample's spall: its spall strength, how many particles have failed, the first sample
-    time that shows a failed one (None: none failed) and where the failed ones are now along the
-    shock axis (um; [lowest, highest])."""
+    """The sample's spall: its spall strength and criterion, how many particles have failed, the
+    first sample time that shows a failed one (None: none failed) and where the failed ones are
+    now along the shock axis (um; [lowest, highest])."""
     rows = np.array(failed_rows, dtype=np.float64).reshape(-1, 2)
     seen = rows[rows[:, 1] > 0, 0]
     failed = np.asarray(fields["failed"]) != 0
     y = fields["x"][failed, axis]
-    return {"spall_GPa": material.spall_GPa, "failed_particles": int(np.count_nonzero(failed)),
+    return {"spall_GPa": material.spall_GPa, "spall_criterion": material.spall_criterion,
+            "failed_particles": int(np.count_nonzero(failed)),
             "first_seen_ns": float(seen[0]) if len(seen) else None,
             "failed_y_um": [float(y.min()), float(y.max())] if len(y) else None}
 

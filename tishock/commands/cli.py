@@ -54,7 +54,8 @@ def _material_name(text: str) -> str:
 FLAGS = {"intensity_W_cm2": "--intensity", "D_um": "--D-um", "t_end_ns": "--t-end-ns", "Y_GPa": "--Y-GPa",
          "width_um": "--width-um", "depth_um": "--depth-um", "length_um": "--length-um",
          "extrapolate": "--extrapolate", "out": "--out", "artificial_stress": "--artificial-stress",
-         "spall_GPa": "--spall-GPa", "spall": "--spall", "integrator": "--integrator",
+         "spall_GPa": "--spall-GPa", "spall": "--spall", "spall_criterion": "--spall-criterion",
+         "integrator": "--integrator",
          "reconstruction": "--reconstruction", "piston_contact": "--piston-contact"}
 
 
@@ -192,6 +193,10 @@ def build_parser() -> argparse.ArgumentParser:
                          help="the sample fails in tension (spall; off by default, docs/tension.md)")
         dia.add_argument("--spall-GPa", type=_positive_float, default=None,
                          help="spall strength, GPa, with --spall (default the material's: diamond 16.5)")
+        dia.add_argument("--spall-criterion", choices=materials.SPALL_CRITERIA, default=None,
+                         help="with --spall: fail where the largest principal stress exceeds the strength "
+                              "(principal, the default), or only where the mean stress is tensile too "
+                              "(principal_tensile_mean; docs/tension.md)")
         dia.add_argument("--out", default=None, help="run folder (default runs/diamond_<dim>d_<I>)")
         dia.add_argument("--overwrite", action="store_true", help="replace an existing run folder")
         dia.add_argument("--resume", metavar="RUN_DIR", default=None,
@@ -282,7 +287,8 @@ def diamond_scene(args):
         options = dict(dim=dim, intensity_W_cm2=args.intensity, D_um=args.D_um, t_end_ns=args.t_end_ns,
                        Y_GPa=args.Y_GPa, eos=args.eos, profiles=args.profiles, extrapolate=args.extrapolate,
                        interpolation=args.interpolation, artificial_stress=args.artificial_stress,
-                       spall=args.spall or args.spall_GPa is not None, spall_GPa=args.spall_GPa, **extra)
+                       spall=args.spall or args.spall_GPa is not None or args.spall_criterion is not None,
+                       spall_GPa=args.spall_GPa, spall_criterion=args.spall_criterion, **extra)
         for name in ("integrator", "reconstruction", "piston_contact"):
             if getattr(args, name) is not None:
                 options[name] = getattr(args, name)
