@@ -57,9 +57,9 @@ expands into a failed (spalled) particle at zero pressure, or the releases from 
 run through compressed material, nothing gives it back: the solid's heat drains until its e falls
 below zero. So a pair that dissipates (D >= 0) keeps of the exchange only what leaves neither side
 below zero heat (``riemann.heat_exchange_kept``: the idea of Owen's compatible energy, Int. J.
-Numer. Meth. Fluids 75, 749 (2014)), and across a failed particle's contact (spall on) each side
-takes its own stress's work and half of D, de_i = (T* + (sigma_i - sigma_j) e / 2).(U_j - U_i)/2.
-The two sides' work still sums to T*.(U_j - U_i), so total energy stays conserved. A pair whose
+Numer. Meth. Fluids 75, 749 (2014)); a failed particle's contact takes the same rule (an earlier
+rule of its own, each side D/2, changed nothing measurable once the cap was in). The two sides'
+work still sums to T*.(U_j - U_i), so total energy stays conserved. A pair whose
 contact solve takes second-order states keeps the even split: its D is no longer the upwind
 dissipation but small and of either sign in smooth flow, where a cap switched on by D's sign took
 the reversible exchange out of many pairs (a smooth elastic pulse went to e < 0, the energy
@@ -791,17 +791,14 @@ class ContactSPH:
             dU = wc * T_star
             # the work: the pair-average velocity's even split T*.dUr, with its heat exchange
             # X = (sigma_j - sigma_i) e / 2 . dUr capped where it would leave a side of a dissipating
-            # pair below zero heat, and none across a failed particle's contact; a pair with
-            # second-order contact states keeps the even split (module docstring)
+            # pair below zero heat; a pair with second-order contact states keeps the even split
+            # (module docstring)
             work = T_star.dot(dUr)
             if ti.static(self.cfg.continuity == "average"):
                 if wall_i + wall_j < 0.5 and not second:
                     own_work, nb_work = (sig_i @ e).dot(dUr), (sig_j @ e).dot(dUr)
                     exch = 0.5 * (nb_work - own_work)
                     kept = riemann.heat_exchange_kept(2.0 * work - own_work - nb_work, exch)
-                    if ti.static(self.cfg.spall):
-                        if self.s.failed[i] + self.s.failed[j] > 0:
-                            kept = 0.0
                     work += kept - exch
             de = wc * work
             if opened:  # an open crack: no traction, no volume change, no work across it

@@ -336,7 +336,8 @@ def test_a_solid_expanding_into_failed_material_keeps_its_heat():
     side into the failed one: r = -0.032 MJ/kg at the interface (15 %); with each side of a failed
     contact booking its own stress's work and half the dissipation, -0.0066 (3 %: the exchange
     left between intact pairs behind it); with the exchange capped on every pair so that a pair
-    that dissipates cools neither side (riemann.heat_exchange_kept), +0.0035 (docs/tension.md)."""
+    that dissipates cools neither side (riemann.heat_exchange_kept), +0.0035, with or without the
+    failed contact's own rule beside it (taken out; docs/tension.md)."""
     use_runtime("f64")
     length, sigma0 = 20.0, 40.0
     sim = spall.setup(D_um=0.1, length_um=length, sigma0_GPa=sigma0, tau_ns=100.0,
