@@ -438,7 +438,7 @@ def test_the_210um_target_in_2d_spalls_to_20ns_with_no_intact_particle_below_zer
 def test_the_tensile_mean_criterion_fails_no_compressed_diamond_in_2d():
     """The 210 um target in 2D at D = 2 um, 6e12 W/cm^2, spall on, to 12.3 ns: the elastic wave
     reaches the rear face at ~12.1 ns, so no tension from the rear has come back past y = 205 um.
-    Under "principal" particles fail from 12.0 ns on in the bulk (191 by 12.3 ns at y < 150 um):
+    Under "principal" particles fail from 12.0 ns on in the bulk (203 by 12.3 ns at y < 150 um):
     released diamond at reverse yield, still compressed, whose deviator alone lifts its largest
     principal stress past 16.5 GPa. Under "principal_tensile_mean" none does (docs/tension.md)."""
     use_runtime("f64")
