@@ -109,9 +109,9 @@ positive principal stress adds the traction (f^4 - kf_ij) (R_i + R_j)/2 . e agai
 tensile instability (kf: the share of the kernel normalisation f^4 weights, from the previous
 evaluation, so a regular lattice feels none of it). With ``spall``, a sample particle whose
 largest principal stress exceeds its material's spall strength (with "principal_tensile_mean",
-only under a tensile mean stress) fails (no deviator, no shear modulus, P >= 0); a contact of a failed particle that would pull opens (no traction, volume
-change or work across it), and a contact with a side without shear modulus slips (no tangential
-strain from it).
+only under a tensile mean stress) fails (no deviator, no shear modulus, P >= 0); a contact of a
+failed particle that would pull opens (no traction, volume change or work across it), and a
+contact with a side without shear modulus slips (no tangential strain from it).
 
 Piston particles (drive >= 0) move with a prescribed velocity along the shock axis, taken from a
 table v[column, k] sampled uniformly in time (or set so that the piston applies a prescribed

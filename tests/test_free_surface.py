@@ -66,8 +66,8 @@ def test_the_report_shows_the_free_surface(thin_run, capsys):
     assert ("pullback" in text) and ("no pullback" in text) == (summary["delta_u_fs_kms"] is None)
     spall = io.read_json(thin_run / "summary.json")["spall"]
     assert spall["spall_GPa"] == materials.DIAMOND_SPALL_GPA
-    assert (f"Spall (strength {spall['spall_GPa']} GPa, criterion principal): {spall['failed_particles']} particles failed"
-            in text)
+    assert (f"Spall (strength {spall['spall_GPa']} GPa, criterion principal): "
+            f"{spall['failed_particles']} particles failed") in text
 
 
 def test_the_history_survives_a_checkpoint(thin_run):
