@@ -1,19 +1,10 @@
-"""Shared fixtures: Taichi is started once per precision, on the CPU (tests are CPU tests).
-
-The suite compiles its kernels "light" (tishock.runtime.KERNEL_OPTIMIZATIONS: without Taichi's
-own optimisation passes), in this process and in every process it starts: most of a test's time
-is compiling, and "light" compiles the 2D slab's kernels in 15 s instead of 38 s (docs/speed.md).
-test_restart checks that "full", a run's default, gives the same fields. Set
-TISHOCK_KERNEL_OPTIMIZATION=full to run the whole suite as runs compile.
-"""
+"""Shared fixtures: Taichi is started once per precision, on the CPU (tests are CPU tests)."""
 
 import os
 
 import pytest
 
 from tishock import runtime
-
-os.environ.setdefault(runtime.KERNEL_OPTIMIZATION_ENV, "light")
 
 
 def use_runtime(precision: str = "f64"):

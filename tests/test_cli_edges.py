@@ -137,15 +137,3 @@ def test_concurrent_starts_share_the_kernel_cache_cleanly(tmp_path):
     done = subprocess.run(PISTON, env=env, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr
     assert "Lock" not in done.stderr and not stale.exists()
-
-
-def test_a_kernel_optimization_not_known_is_refused_before_taichi_restarts(f64, monkeypatch):
-    """An unknown kernel optimization, given or in $TISHOCK_KERNEL_OPTIMIZATION, is refused by
-    name, and the running Taichi is left as it was."""
-    before = runtime.current()
-    with pytest.raises(ValueError, match=r"kernel_optimization='fastest' is not allowed; choose one of full, light"):
-        runtime.init("cpu", "f64", kernel_optimization="fastest")
-    monkeypatch.setenv(runtime.KERNEL_OPTIMIZATION_ENV, "fastest")
-    with pytest.raises(ValueError, match=r"\$TISHOCK_KERNEL_OPTIMIZATION='fastest' is not allowed"):
-        runtime.init("cpu", "f64")
-    assert runtime.current() is before

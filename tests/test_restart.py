@@ -107,7 +107,7 @@ def test_sigterm_leaves_a_valid_checkpoint_and_the_run_resumes(tmp_path):
 _THREADS_SCRIPT = """
 import sys, numpy as np
 from tishock import runtime
-runtime.init(arch="cpu", precision="f64", threads=int(sys.argv[1]), kernel_optimization=sys.argv[3])
+runtime.init(arch="cpu", precision="f64", threads=int(sys.argv[1]))
 from tishock.scenarios import diamond
 sim = diamond.setup(diamond.DiamondScene(dim=2, D_um=1.0, width_um=60.0, depth_um=40.0, t_end_ns=3.0, spall=True))
 sim.run(3.0)
@@ -115,21 +115,16 @@ np.savez(sys.argv[2], steps=sim.steps, **sim.fields())
 """
 
 
-def test_results_do_not_depend_on_the_thread_count_or_the_kernel_optimization(tmp_path):
+def test_results_do_not_depend_on_the_thread_count(tmp_path):
     """The same 2D half slab (mirror planes, strength, artificial stress, spall) to 3 ns on one
     and on two CPU threads: every field bit for bit the same (every sum is a gather in a fixed
-    order; the only atomics are max/min, which do not depend on the order). The suite compiles
-    its kernels "light" (tests/conftest.py); the same run compiled "full" (a run's default, with
-    Taichi's own optimisation passes) gives the same fields to round-off (bit for bit where
-    measured: the passes do not reorder floating-point operations)."""
+    order; the only atomics are max/min, which do not depend on the order)."""
     out = {}
-    for threads, optimization in ((1, "light"), (2, "light"), (2, "full")):
-        out[threads, optimization] = tmp_path / f"threads_{threads}_{optimization}.npz"
-        subprocess.run([sys.executable, "-c", _THREADS_SCRIPT, str(threads), str(out[threads, optimization]),
-                        optimization], check=True, capture_output=True)
-    one, two, full = (np.load(out[k]) for k in ((1, "light"), (2, "light"), (2, "full")))
-    assert int(one["steps"]) > 50 and int(full["steps"]) == int(two["steps"])
+    for threads in (1, 2):
+        out[threads] = tmp_path / f"threads_{threads}.npz"
+        subprocess.run([sys.executable, "-c", _THREADS_SCRIPT, str(threads), str(out[threads])], check=True,
+                       capture_output=True)
+    one, two = np.load(out[1]), np.load(out[2])
+    assert int(one["steps"]) > 50
     for k in one.files:
         assert np.array_equal(one[k], two[k]), k
-        scale = np.max(np.abs(two[k])) if two[k].size else 0.0
-        np.testing.assert_allclose(full[k], two[k], rtol=0, atol=1e-12 * scale, err_msg=k)

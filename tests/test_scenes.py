@@ -78,7 +78,6 @@ def test_1d_column_sequence_and_speeds(column):
         assert (out / name).exists(), name
     manifest = json.loads((out / "manifest.json").read_text())
     assert manifest["particle_steps_per_s"] > 0 and manifest["particles"] == column.particles
-    assert manifest["kernel_optimization"] == "light"  # the suite's (tests/conftest.py)
     # gauges: the fixed one at 100 um is at rest until the precursor arrives (~2 + 100/19 ns),
     # then carries at least the precursor's velocity; the Lagrangian one agrees before it moves
     with open(out / "gauges.csv") as fh:

@@ -350,8 +350,7 @@ class SceneRun:
             summary["spall"] = spall_summary(self.failed_rows, sim.fields(), sim.materials[0], sim.dim - 1)
         io.write_json_atomic(self.out / "summary.json", summary)
         rt = current()
-        io.write_manifest(self.out, arch=rt.arch, precision=rt.precision, threads=rt.threads,
-                          kernel_optimization=rt.kernel_optimization, particles=sim.n,
+        io.write_manifest(self.out, arch=rt.arch, precision=rt.precision, threads=rt.threads, particles=sim.n,
                           steps=sim.steps, wall_s=sim.wall_s, t_end_ns=sim.t_ns, scene=sim.name,
                           mirror_plane_x_um=sim.scene.spot_x_um if sim.mirror_x is not None else None)
         self.save_checkpoint()

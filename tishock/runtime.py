@@ -26,15 +26,6 @@ log = logging.getLogger("tishock")
 
 ARCHS = ("auto", "cpu", "gpu")
 PRECISIONS = ("f64", "f32")
-#: how much Taichi optimises a kernel before LLVM does: "full" (Taichi's default) or "light" (its
-#: own IR optimisation passes off; LLVM still optimises). Measured on the 2-core 2.0 GHz machine
-#: (docs/speed.md): the 2D diamond slab's kernels compile in 15 s instead of 38 s, and a step
-#: runs some 4 % slower (within that machine's noise). "full" suits a long run; "light" the
-#: test suite and short runs, whose time is mostly compiling.
-KERNEL_OPTIMIZATIONS = ("full", "light")
-#: the environment variable that sets the default of ``kernel_optimization`` (unset: "full"), so
-#: that processes a program starts (a sweep's workers, a CLI run) compile as it does
-KERNEL_OPTIMIZATION_ENV = "TISHOCK_KERNEL_OPTIMIZATION"
 
 
 @dataclass(frozen=True)
@@ -44,7 +35,6 @@ class RuntimeInfo:
     arch: str  # Taichi's name of the backend it started on: "x64", "arm64", "cuda", "vulkan"
     precision: str  # "f64" or "f32"
     threads: int  # CPU threads Taichi may use (kernels on the CPU backend)
-    kernel_optimization: str = "full"  # one of KERNEL_OPTIMIZATIONS
 
     @property
     def real(self):
@@ -123,33 +113,21 @@ def _reset_taichi() -> None:
 
 
 def init(arch: str = "auto", precision: str = "f64", threads: int | None = None,
-         debug: bool = False, kernel_optimization: str | None = None) -> RuntimeInfo:
+         debug: bool = False) -> RuntimeInfo:
     """Start (or restart) Taichi and return what it got.
 
     arch: "auto" (CUDA if Taichi finds it, else the CPU), "cpu", or "gpu" (CUDA, then Vulkan; an
     error if neither is there). precision: "f64" (default) or "f32" for every physics field.
-    threads: CPU threads (default: all cores). kernel_optimization: "full" or "light"
-    (:data:`KERNEL_OPTIMIZATIONS`; default: $TISHOCK_KERNEL_OPTIMIZATION, else "full"). Calling it
-    again resets Taichi: fields and simulations made before become invalid.
+    threads: CPU threads (default: all cores). Calling it again resets Taichi: fields and
+    simulations made before become invalid.
     """
-    return _start(arch, precision, threads, debug, kernel_optimization)
+    return _start(arch, precision, threads, debug)
 
 
-def default_kernel_optimization() -> str:
-    """$TISHOCK_KERNEL_OPTIMIZATION, checked, or "full" where it is unset or empty."""
-    value = os.environ.get(KERNEL_OPTIMIZATION_ENV) or "full"
-    check_choice(f"${KERNEL_OPTIMIZATION_ENV}", value, KERNEL_OPTIMIZATIONS)
-    return value
-
-
-def _start(arch: str, precision: str, threads: int | None, debug: bool,
-           kernel_optimization: str | None) -> RuntimeInfo:
+def _start(arch: str, precision: str, threads: int | None, debug: bool) -> RuntimeInfo:
     global _current, _asked
     check_choice("arch", arch, ARCHS)
     check_choice("precision", precision, PRECISIONS)
-    if kernel_optimization is None:
-        kernel_optimization = default_kernel_optimization()
-    check_choice("kernel_optimization", kernel_optimization, KERNEL_OPTIMIZATIONS)
     if threads is not None and (not isinstance(threads, int) or threads < 1):
         raise ValueError(f"threads={threads!r} is not allowed; give a whole number >= 1")
     import taichi as ti
@@ -160,7 +138,6 @@ def _start(arch: str, precision: str, threads: int | None, debug: bool,
     n_threads = threads or os.cpu_count() or 1
     common = dict(default_fp=real, default_ip=ti.i32, cpu_max_num_threads=n_threads,
                   fast_math=False, debug=debug, log_level=ti.WARN, offline_cache=True,
-                  advanced_optimization=kernel_optimization == "full",
                   offline_cache_file_path=str(cache_dir()), offline_cache_max_size_of_files=CACHE_MAX_BYTES)
     if arch == "cpu":
         candidates = [ti.cpu]
@@ -181,10 +158,9 @@ def _start(arch: str, precision: str, threads: int | None, debug: bool,
     if arch == "gpu" and got in ("x64", "arm64"):
         raise RuntimeError("arch='gpu' was asked for but Taichi found neither CUDA nor Vulkan; "
                            "use arch='auto' or 'cpu' to run on the CPU")
-    _current = RuntimeInfo(arch=got, precision=precision, threads=n_threads, kernel_optimization=kernel_optimization)
-    _asked = dict(arch=arch, precision=precision, threads=threads, debug=debug, kernel_optimization=kernel_optimization)
-    log.info("tishock runtime: arch=%s precision=%s threads=%d kernel optimization %s", got, precision, n_threads,
-             kernel_optimization)
+    _current = RuntimeInfo(arch=got, precision=precision, threads=n_threads)
+    _asked = dict(arch=arch, precision=precision, threads=threads, debug=debug)
+    log.info("tishock runtime: arch=%s precision=%s threads=%d", got, precision, n_threads)
     return _current
 
 

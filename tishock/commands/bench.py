@@ -11,10 +11,7 @@ diamond scenes and the spall check, tishock.kernels.tension); ``--tension off`` 
 ``--integrator`` picks the time integrator (default the scenes'; both: ``--integrator midpoint
 --integrator heun``). A step advances the whole state by one time step (Heun evaluates the rates
 twice in it, midpoint once). ``--reconstruction`` picks the contact states' order (default the
-scenes'; second order adds a gradient gather to each rates evaluation). ``--kernel-optimization
-full`` or ``light`` (tishock.runtime.KERNEL_OPTIMIZATIONS; repeatable) compiles the kernels with or
-without Taichi's own optimisation passes; its compile time shows only where the kernel cache does
-not hold those kernels yet (a fresh $TISHOCK_CACHE_DIR). The variants of one
+scenes'; second order adds a gradient gather to each rates evaluation). The variants of one
 particle count are measured one after the other, so that a comparison between them sees the same
 machine load.
 """
@@ -40,16 +37,15 @@ RECONSTRUCTIONS = ("first", "second")
 
 
 def bench_case(n: int, precision: str, threads: int | None, arch: str = "cpu", steps: int = 8,
-               tension: str = "on", integrator: str | None = None, reconstruction: str | None = None,
-               kernel_optimization: str | None = None) -> dict:
+               tension: str = "on", integrator: str | None = None, reconstruction: str | None = None) -> dict:
     """One measurement: returns a row with n, precision, threads, arch, tension, integrator,
-    reconstruction, kernel_optimization, particle_steps_per_s, ..."""
+    reconstruction, particle_steps_per_s, ..."""
     import dataclasses
 
     from tishock import runtime
     from tishock.scenarios import diamond, piston
 
-    rt = runtime.init(arch, precision, threads, kernel_optimization=kernel_optimization)
+    rt = runtime.init(arch, precision, threads)
     D = 1.0
     rows = max(int(round(n / WIDTH_CELLS)) - 10, 20)
     t0 = time.perf_counter()
@@ -71,8 +67,7 @@ def bench_case(n: int, precision: str, threads: int | None, arch: str = "cpu", s
     per_step = statistics.median(times)
     grid_bytes = 4 * (2 * sim.n + 3 * sim.grid.capacity)
     row = {"n": sim.n, "precision": precision, "threads": rt.threads, "arch": rt.arch, "tension": tension,
-           "integrator": scene.integrator, "reconstruction": scene.reconstruction, "kernel_optimization": rt.kernel_optimization,
-           "particle_steps_per_s": sim.n / per_step, "step_s_median": per_step,
+           "integrator": scene.integrator, "reconstruction": scene.reconstruction, "particle_steps_per_s": sim.n / per_step, "step_s_median": per_step,
            "step_s_min": min(times), "compile_s": compile_s,
            "bytes_per_particle": sim.state.bytes_per_particle() + grid_bytes / sim.n}
     sim.close()
@@ -89,23 +84,20 @@ def cost_exponent(rows: list[dict]) -> float | None:
 
 
 def run(sizes, precisions, threads_list, arch: str, tensions=("on",), integrators=(None,),
-        reconstructions=(None,), optimizations=(None,)) -> list[dict]:
-    """Every variant (tension x integrator x reconstruction x kernel optimization) at every size,
-    precision and thread count; the cost exponent of each variant over the sizes."""
+        reconstructions=(None,)) -> list[dict]:
+    """Every variant (tension x integrator x reconstruction) at every size, precision and thread
+    count; the cost exponent of each variant over the sizes."""
     rows = []
     for precision in precisions:
         for threads in threads_list:
             groups: dict = {}
             for n in sizes:
-                for tension, integrator, reconstruction, optimization in itertools.product(
-                        tensions, integrators, reconstructions, optimizations):
+                for tension, integrator, reconstruction in itertools.product(tensions, integrators, reconstructions):
                     row = bench_case(n, precision, threads, arch, tension=tension, integrator=integrator,
-                                     reconstruction=reconstruction, kernel_optimization=optimization)
-                    groups.setdefault((tension, row["integrator"], row["reconstruction"], row["kernel_optimization"]),
-                                      []).append(row)
+                                     reconstruction=reconstruction)
+                    groups.setdefault((tension, row["integrator"], row["reconstruction"]), []).append(row)
                     print(f"  n={row['n']:>9,d} {precision} threads={row['threads']} {row['arch']} tension "
-                          f"{tension} {row['integrator']} {row['reconstruction']} order, "
-                          f"{row['kernel_optimization']} kernel optimization: "
+                          f"{tension} {row['integrator']} {row['reconstruction']} order: "
                           f"{row['particle_steps_per_s']:.3g} particle-steps/s, "
                           f"{row['step_s_median'] * 1e3:.1f} ms/step, compile {row['compile_s']:.1f} s, "
                           f"{row['bytes_per_particle']:.0f} B/particle", flush=True)
@@ -129,23 +121,19 @@ def main(argv=None) -> int:
                    help="time integrator (repeatable; default the scenes')")
     p.add_argument("--reconstruction", action="append", choices=list(RECONSTRUCTIONS),
                    help="contact states' order (repeatable; default the scenes')")
-    p.add_argument("--kernel-optimization", action="append", choices=["full", "light"],
-                   help="Taichi's optimisation of the kernels (repeatable; default $TISHOCK_KERNEL_OPTIMIZATION, "
-                        "else full); the compile time is measured only where the kernel cache lacks them")
     p.add_argument("--json", metavar="FILE", help="write the rows as a JSON list")
     args = p.parse_args(argv)
     sizes = args.n or list(DEFAULT_N)
     threads = args.threads or ([1, 2] if args.arch == "cpu" else [None])
     rows = run(sizes, args.precision or ["f64", "f32"], threads, args.arch, args.tension or ["on"],
-               args.integrator or [None], args.reconstruction or [None], args.kernel_optimization or [None])
-    print(f"{'n':>9} {'prec':>4} {'thr':>3} {'arch':>6} {'tension':>7} {'integ':>8} {'order':>6} {'opt':>5} "
-          f"{'Mpart-steps/s':>13} "
+               args.integrator or [None], args.reconstruction or [None])
+    print(f"{'n':>9} {'prec':>4} {'thr':>3} {'arch':>6} {'tension':>7} {'integ':>8} {'order':>6} {'Mpart-steps/s':>13} "
           f"{'ms/step':>8} "
           f"{'compile s':>9} {'B/part':>6} {'exponent':>8}")
     for r in rows:
         k = "-" if r["cost_exponent"] is None else f"{r['cost_exponent']:.2f}"
         print(f"{r['n']:>9} {r['precision']:>4} {r['threads']:>3} {r['arch']:>6} {r['tension']:>7} {r['integrator']:>8} "
-              f"{r['reconstruction']:>6} {r['kernel_optimization']:>5} "
+              f"{r['reconstruction']:>6} "
               f"{r['particle_steps_per_s'] / 1e6:>13.3f} "
               f"{r['step_s_median'] * 1e3:>8.1f} {r['compile_s']:>9.1f} {r['bytes_per_particle']:>6.0f} {k:>8}")
     if args.json:

@@ -76,10 +76,6 @@ def _add_runtime(p: argparse.ArgumentParser) -> None:
                    help="auto: CUDA if present, else the CPU (default); gpu: fail if no GPU")
     p.add_argument("--precision", choices=["f64", "f32"], default=None, help="default f64 (or the preset's)")
     p.add_argument("--threads", type=_positive_int, default=None, help="CPU threads (default: all cores)")
-    p.add_argument("--kernel-optimization", choices=["full", "light"], default=None,
-                   help="full: Taichi's own optimisation passes too (the faster step); light: LLVM's only "
-                        "(compiles in about half the time: for short runs; default $TISHOCK_KERNEL_OPTIMIZATION, "
-                        "else full)")
 
 
 def _add_checkpoint_every(p: argparse.ArgumentParser) -> None:
@@ -88,7 +84,7 @@ def _add_checkpoint_every(p: argparse.ArgumentParser) -> None:
 
 
 #: the options a resumed run may take: how it runs, not what it runs (that is its scene.toml)
-RESUME_OPTIONS = ("--resume", "--no-render", "--arch", "--precision", "--threads", "--kernel-optimization")
+RESUME_OPTIONS = ("--resume", "--no-render", "--arch", "--precision", "--threads")
 
 
 def given_options(parser: argparse.ArgumentParser, argv) -> list[str]:
@@ -393,7 +389,7 @@ def main(argv=None) -> int:
         if run_dir and args.precision is None:  # a resumed run keeps the precision it was started with
             args.precision = checkpoint_precision(run_dir)
         _apply_preset(args)
-        runtime.init(args.arch, args.precision, args.threads, kernel_optimization=args.kernel_optimization)
+        runtime.init(args.arch, args.precision, args.threads)
         result = {"piston": run_piston, "sod": run_sod, "diamond-1d": run_diamond, "diamond-2d": run_diamond,
                   "scene": run_diamond, "resume": run_resume}[args.scene](args)
     except Interrupted as err:
