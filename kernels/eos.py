@@ -85,26 +85,26 @@ def generalized_mg_cold(rho, p):
     Lomonosov, Laser Part. Beams 25, 567 (2007); the seed paper, "Equation of State".)
     """
     r0c = p[0]
-    x = ops.maximum(rho / r0c, 1e-6)  # clamp: both branches are evaluated, keep the powers finite
-    t = x ** (1.0 / 3.0)
+    x = ops.local(ops.maximum(rho / r0c, 1e-6))  # clamp: both branches are evaluated, keep the powers finite
+    t = ops.local(x ** (1.0 / 3.0))
     tp = 1.0
     s_p = 0.0
     s_dp = 0.0
     s_e = 0.0
     for i in range(1, GMG_NA + 1):  # unrolled at trace time: constant indices
-        tp = tp * t  # t^i
-        s_p = s_p + p[i] * tp
-        s_dp = s_dp + p[i] * (1.0 + i / 3.0) * tp
-        s_e = s_e + p[i] / i * (tp - 1.0)
+        tp = ops.local(tp * t)  # t^i
+        s_p = ops.local(s_p + p[i] * tp)
+        s_dp = ops.local(s_dp + p[i] * (1.0 + i / 3.0) * tp)
+        s_e = ops.local(s_e + p[i] / i * (tp - 1.0))
     pc_c = x * s_p
     dpc_c = s_dp / r0c
     ec_c = 3.0 / r0c * s_e
     b0c = p[10]
     m = p[11]
     n = p[12]
-    k = b0c / (m - n)
-    xm = x ** m
-    xn = x ** n
+    k = ops.local(b0c / (m - n))
+    xm = ops.local(x ** m)
+    xn = ops.local(x ** n)
     pc_r = k * (xm - xn) * x
     dpc_r = k * ((m + 1.0) * xm - (n + 1.0) * xn) / r0c
     ec_r = k / r0c * (xm / m - xn / n) + p[13]
@@ -123,10 +123,10 @@ def generalized_mg_gamma_c(rho, p):
     x = ops.maximum(rho / r0c, 1e-6)
     sm = p[15]
     sn = p[16]
-    lm = ops.log(sm)
-    amp = (p[14] - 2.0 / 3.0) * (sn * sn + lm * lm)
-    L = ops.log(x / sm)
-    den = sn * sn + L * L
+    lm = ops.local(ops.log(sm))
+    amp = ops.local((p[14] - 2.0 / 3.0) * (sn * sn + lm * lm))
+    L = ops.local(ops.log(x / sm))
+    den = ops.local(sn * sn + L * L)
     gc = 2.0 / 3.0 + amp / den
     dgc = -2.0 * amp * L / (den * den) / (x * r0c)
     return gc, dgc
@@ -135,14 +135,14 @@ def generalized_mg_gamma_c(rho, p):
 def _gmg_state(rho, e, p):
     """The pieces shared by :func:`generalized_mg_gamma` and :func:`generalized_mg`: the cold
     curve, gamma_c, x^(-2/3), the thermal energy eps, its clamp, D and Gamma."""
-    pc, ec, dpc = generalized_mg_cold(rho, p)
-    gc, dgc = generalized_mg_gamma_c(rho, p)
+    pc, ec, dpc = ops.local(generalized_mg_cold(rho, p))
+    gc, dgc = ops.local(generalized_mg_gamma_c(rho, p))
     x = ops.maximum(rho / p[0], 1e-6)
-    x23 = 1.0 / (x ** (2.0 / 3.0))
-    eps = e - ec
-    hot = eps > 0.0
-    D = 1.0 + x23 * ops.where(hot, eps, 0.0) / p[18]
-    G = p[17] + (gc - p[17]) / D
+    x23 = ops.local(1.0 / (x ** (2.0 / 3.0)))
+    eps = ops.local(e - ec)
+    hot = ops.local(eps > 0.0)
+    D = ops.local(1.0 + x23 * ops.where(hot, eps, 0.0) / p[18])
+    G = ops.local(p[17] + (gc - p[17]) / D)
     return pc, dpc, gc, dgc, x23, eps, hot, D, G
 
 
@@ -176,7 +176,7 @@ def generalized_mg(rho, e, p):
     pc, dpc, gc, dgc, x23, eps, hot, D, G = _gmg_state(rho, e, p)
     gi = p[17]
     ea = p[18]
-    P = pc + G * rho * eps
+    P = ops.local(pc + G * rho * eps)
     dD_de = ops.where(hot, x23 / ea, 0.0)
     dD_drho = ops.where(hot, -(x23 / ea) * (2.0 / 3.0 * eps / rho + pc / (rho * rho)), 0.0)
     dG_de = -(gc - gi) / (D * D) * dD_de

@@ -54,3 +54,19 @@ def maximum(a, b):
 
 def minimum(a, b):
     return ti.min(a, b) if _is_ti(a, b) else np.minimum(a, b)
+
+
+def local(x):
+    """x as a value of its own: inside a kernel, a new local variable holding x; on the host, x.
+
+    Inside a kernel a formula's ``y = f(x)`` binds a Python name to a Taichi expression, not to a
+    variable, so every later use of y copies y's whole expression tree into the kernel, and a
+    chain of reuses grows the kernel's code geometrically; the compiler's common-subexpression
+    pass merges the copies again, at a large cost in compile time. A formula wraps each
+    intermediate it reuses in ``local`` so that it is computed once and read where it is used
+    (docs/speed.md, "Compiling"). A tuple gets each of its items made local. On numpy values and
+    floats it is the identity.
+    """
+    if isinstance(x, tuple):
+        return tuple(local(v) for v in x)
+    return ti.lang.impl.expr_init(x) if _is_ti(x) else x

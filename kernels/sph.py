@@ -485,13 +485,15 @@ class ContactSPH:
             reach2 = reach * reach
             # the neighbours themselves (image 0), then their images in the symmetry planes x = a
             # (image 1) and x = b (image 2), each found from the cell of i's own image in that plane
-            for image in ti.static(range(3 if self.mirror else 1)):
+            # (a loop at run time, not unrolled: the pair code is compiled once, not once per image)
+            for image in range(ti.static(3 if self.mirror else 1)):
                 xq = xi
                 near = True
-                if ti.static(image > 0):
-                    a = ti.static(self.cfg.mirror_x[image - 1])
-                    xq[0] = 2.0 * a - xi[0]
-                    near = ti.abs(xi[0] - a) < reach
+                if ti.static(self.mirror):
+                    if image > 0:
+                        a = self.mirror_plane(image)
+                        xq[0] = 2.0 * a - xi[0]
+                        near = ti.abs(xi[0] - a) < reach
                 if near:
                     c = self.grid.home_cell(xq)
                     for k_row in range(self.grid.n_rows):
@@ -566,19 +568,24 @@ class ContactSPH:
                           n=self.clamped_norm(i), gU=gU, gsig=gsig)
 
     @ti.func
-    def image_separation(self, xi, j, image: ti.template()):
+    def mirror_plane(self, image):
+        """x of the symmetry plane of image 1 (x = a) or image 2 (x = b)."""
+        return ti.select(image == 1, ti.cast(self.cfg.mirror_x[0], self.real), ti.cast(self.cfg.mirror_x[1], self.real))
+
+    @ti.func
+    def image_separation(self, xi, j, image):
         """x_j - x_i for neighbour j itself (image 0: the minimum image along periodic x) or for its
         image in the symmetry plane x = a (image 1) or x = b (image 2)."""
         xj = self.s.x[j]
-        if ti.static(image > 0):
-            xj[0] = 2.0 * self.cfg.mirror_x[image - 1] - xj[0]
-        d = xj - xi
-        if ti.static(image == 0):
-            d = self.grid.separation(xi, xj)
+        d = self.grid.separation(xi, xj)
+        if ti.static(self.mirror):
+            if image > 0:
+                xj[0] = 2.0 * self.mirror_plane(image) - xj[0]
+                d = xj - xi
         return d
 
     @ti.func
-    def image_state(self, j, image: ti.template(), d, slopes: ti.template()):
+    def image_state(self, j, image, d, slopes: ti.template()):
         """Velocity and stress of neighbour j itself or of its mirror image (U_x and the shear
         stress reversed), as :attr:`nb_t`; with ``slopes``, also their changes over the
         separation d (x_j - x_i) from j's gradients (for an image: j's change over d mirrored,
@@ -587,13 +594,16 @@ class ContactSPH:
         sig_j = self.stress(j)
         dU = ti.Vector.zero(self.real, self.dim)
         dsig = ti.Matrix.zero(self.real, self.dim, self.dim)
+        mirrored = False
+        if ti.static(self.mirror):
+            mirrored = image > 0
         if ti.static(slopes):
             dj = d
-            if ti.static(image > 0):
+            if mirrored:
                 dj[0] = -dj[0]
             dU = self.s.gU[j] @ dj
             dsig = self.stress_matrix(self.s.gsig[j] @ dj)
-        if ti.static(image > 0):
+        if mirrored:
             Uj[0] = -Uj[0]
             sig_j[0, 1] = -sig_j[0, 1]
             sig_j[1, 0] = -sig_j[1, 0]
