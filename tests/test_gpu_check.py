@@ -2,12 +2,15 @@
 slab in f32 against f64, which must agree within the script's tolerances)."""
 
 import json
+import tempfile
 
 from tishock.commands import gpu_check
 
 
-def test_gpu_check_script_runs_and_f32_agrees_with_f64(capsys):
+def test_gpu_check_script_runs_and_f32_agrees_with_f64(capsys, monkeypatch, tmp_path):
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))  # where its short runs write
     assert gpu_check.main(["--arch", "cpu", "--n", "10000"]) == 0
+    assert list(tmp_path.iterdir()) == []  # the short runs' output folders are removed
     out = capsys.readouterr().out
     report = json.loads(out[out.index("{"):])
     assert report["disagreements"] == []

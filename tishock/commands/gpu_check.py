@@ -22,14 +22,16 @@ TOLERANCE_STATE = 0.01
 
 
 def short_run(arch: str, precision: str) -> dict:
-    """The comparison run in its own process (one Taichi runtime per process)."""
-    out = Path(tempfile.mkdtemp(prefix="tishock_gpu_check_"))
-    code = ("import json,sys; from tishock import runtime; from tishock.scenarios import diamond; "
-            "from tishock.run import run_scene; "
-            f"runtime.init({arch!r}, {precision!r}); sim = diamond.setup(**{SCENE!r}); "
-            f"s = run_scene(sim, {str(out / 'run')!r}, render=False, log=lambda *a: None); "
-            "s['particle_steps_per_s'] = sim.n * sim.steps / sim.wall_s; print(json.dumps(s))")
-    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    """The comparison run in its own process (one Taichi runtime per process); its output folder
+    is removed afterwards (only the summary is compared)."""
+    with tempfile.TemporaryDirectory(prefix="tishock_gpu_check_") as tmp:
+        out = Path(tmp)
+        code = ("import json,sys; from tishock import runtime; from tishock.scenarios import diamond; "
+                "from tishock.run import run_scene; "
+                f"runtime.init({arch!r}, {precision!r}); sim = diamond.setup(**{SCENE!r}); "
+                f"s = run_scene(sim, {str(out / 'run')!r}, render=False, log=lambda *a: None); "
+                "s['particle_steps_per_s'] = sim.n * sim.steps / sim.wall_s; print(json.dumps(s))")
+        res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     return json.loads(res.stdout.strip().splitlines()[-1])
 
 
