@@ -198,7 +198,7 @@ def test_report_of_the_column_run(column, capsys):
                     assert diff == pytest.approx(100 * (a / b - 1), abs=0.05 + 1e-9)  # printed to 0.1 %
     assert rows[(3.0, "elastic", "u_kms")][1] is None and rows[(12.0, "plastic", "u_kms")][:2] == (None, None)
     assert f"run: {round(s['speeds']['elastic_kms'], 2)}" in text
-    assert f"plastic front vanishes: run {s['plastic_vanishes_ns']} ns" in text
+    assert f"plastic front vanishes: run {s['plastic_vanishes_ns']:.4g} ns;" in text  # not 11.649999999999999
     for t, v in s["speeds"]["plastic_kms"]:
         assert f"{t:g} ns: {v:.2f}" in text
     png = column.out / "renders" / "speeds.png"

@@ -101,6 +101,11 @@ def resolution_note(summary: dict) -> str | None:
             f"at 6e12 W/cm^2): {against}; against Table 1 {g(r['table1_pct'], '%')}.")
 
 
+def _ns(t_ns) -> str:
+    """A time for the report: "11.65 ns", or "-" where there is none (the front never vanished)."""
+    return "-" if t_ns is None else f"{t_ns:.4g} ns"
+
+
 def format_report(summary: dict) -> str:
     exp = experiment()
     lines = [f"tishock run: {summary['scene']}, I0 = {summary['intensity_W_cm2']:.3g} W/cm^2, D = {summary['D_um']} um, "
@@ -120,7 +125,7 @@ def format_report(summary: dict) -> str:
     vp0, vp1 = exp[("plastic", "speed_start")], exp[("plastic", "speed_end")]
     run_pl = ", ".join(f"{t:g} ns: {v:.2f}" for t, v in summary["speeds"]["plastic_kms"])
     lines += [f"  plastic {vp0[0]} -> {vp1[0]} +- {vp0[1]} km/s; run: {run_pl or '-'}",
-              f"  plastic front vanishes: run {summary['plastic_vanishes_ns']} ns; experiment between 10 and 12 ns "
+              f"  plastic front vanishes: run {_ns(summary['plastic_vanishes_ns'])}; experiment between 10 and 12 ns "
               "at 6 TW/cm^2 (still seen at 12 ns at 7, gone at 5.9)"]
     fs = summary.get("free_surface")
     if fs is not None:
