@@ -160,6 +160,7 @@ def test_failed_run_is_recorded_and_the_others_go_on(tmp_path):
     assert rows["bad"]["status"] == "failed"
     assert "exit 2" in rows["bad"]["error"] and "Y_GPa=-1.0 is not allowed" in rows["bad"]["error"]
     assert "Y_GPa=-1.0 is not allowed" in (tmp_path / "logs" / "bad.log").read_text()
+    assert (tmp_path / "logs" / "bad.scene.toml").read_text() == "[scene]\nY_GPa = -1.0\n"  # what it was given
 
 
 def test_parquet_table_or_a_clear_error_without_pyarrow(clean_sweep, tmp_path):

@@ -23,6 +23,7 @@ The sweep folder::
     OUT/sweep.parquet     the same table (with --parquet; needs pyarrow)
     OUT/runs/NAME/        each run's folder (summary.json, fronts.csv, ...); NAME = KEY=VALUE__...
     OUT/logs/NAME.log     each run's output (a failed run's error is at its end)
+    OUT/logs/NAME.scene.toml  the scene file the run was given
 
 A sweep that stopped is continued with ``--resume``: a run whose folder holds a finished run of
 the same scene and precision is skipped; one stopped half-way goes on from its checkpoint. A run
@@ -46,7 +47,6 @@ import shutil
 import signal
 import subprocess
 import sys
-import tempfile
 import time
 import tomllib
 from io import StringIO
@@ -245,13 +245,15 @@ def _log_tail(path: Path) -> str:
 
 def run_one(spec: RunSpec) -> tuple[dict, float]:
     """Run one grid point in its own process (the Dask task); returns (table row, seconds taken).
-    A run that fails gives a row with status "failed" and the last line of its log."""
+    A run that fails gives a row with status "failed" and the last line of its log. The scene
+    file it is given is kept beside its log (logs/<name>.scene.toml: what the run was asked to
+    do, also when it refused it; a temporary folder was left behind by killed workers)."""
     t0 = time.perf_counter()
     log_path = Path(spec.log_path)
     log_path.parent.mkdir(parents=True, exist_ok=True)
-    with tempfile.TemporaryDirectory(prefix="tishock-sweep-") as tmp, open(log_path, "wb") as log:
-        scene_file = Path(tmp) / "scene.toml"
-        scene_file.write_text(spec.scene_text)
+    scene_file = log_path.with_suffix(".scene.toml")
+    scene_file.write_text(spec.scene_text)
+    with open(log_path, "wb") as log:
         for cmd in _commands(spec, scene_file):
             log.write(f"$ tishock {' '.join(cmd[4:])}\n".encode())
             log.flush()
