@@ -6,41 +6,27 @@ is never freed. Taichi 1.7 holds at most 512 trees and crashes the process (a se
 not an error) when it runs out: a process that builds ~70 simulations one after another (a test
 session, a sweep worker) died that way. Every field of a solver, a grid or a probe is therefore
 declared in a :class:`FieldSet`, laid out once by :meth:`FieldSet.finalize`, and freed by
-:meth:`FieldSet.destroy`, which :meth:`tishock.simulation.Simulation.close` calls, or when its
-owner is garbage-collected.
+:meth:`FieldSet.destroy`, which the solver pool calls when it lets a solver go
+(tishock.kernels.pool), or when its owner is garbage-collected.
 
-The sets alive are counted (:func:`live_sets`, :func:`trees_made`), so that the runtime can tell
-when no field is left and Taichi may be restarted (:func:`tishock.runtime.restart_if_idle`).
+Each Taichi start is a generation (:func:`generation`): a set of an earlier one went with it.
 """
-
-import weakref
 
 import taichi as ti
 
 #: bumped by every Taichi start (tishock.runtime.init): a tree of an earlier start is gone already
 _generation = 0
-#: the finalized sets of this start whose tree is not destroyed yet
-_live: "weakref.WeakSet[FieldSet]" = weakref.WeakSet()
-#: trees finalized since this start
-_made = 0
 
 
 def new_runtime() -> None:
     """Taichi was (re)started: the trees made before it are freed with it."""
-    global _generation, _made
+    global _generation
     _generation += 1
-    _made = 0
-    _live.clear()
 
 
-def live_sets() -> int:
-    """How many finalized sets of this Taichi start still hold their tree (collected ones do not)."""
-    return len(_live)
-
-
-def trees_made() -> int:
-    """How many trees were finalized since Taichi was last started."""
-    return _made
+def generation() -> int:
+    """The number of the current Taichi start."""
+    return _generation
 
 
 @ti.kernel
@@ -55,7 +41,7 @@ class FieldSet:
     def __init__(self):
         self._builder = ti.FieldsBuilder()
         self._tree = None
-        self._generation = _generation
+        self.generation = _generation
 
     def field(self, dtype, shape=()):
         """A field of ``dtype`` (a Taichi scalar type, or a vector or matrix type such as
@@ -80,10 +66,7 @@ class FieldSet:
             raise RuntimeError("a FieldSet takes no new fields once finalized")
 
     def finalize(self) -> None:
-        global _made
         self._tree = self._builder.finalize()
-        _made += 1
-        _live.add(self)
         # a kernel launch runs Taichi's checks of the fields made since the last one and forgets
         # them: a set collected before any kernel ran would otherwise leave freed fields there
         _settle()
@@ -91,9 +74,8 @@ class FieldSet:
     def destroy(self) -> None:
         """Free the fields' memory (the fields are unusable after it); a second call does nothing,
         nor does a call after Taichi was restarted."""
-        if self._tree is not None and self._generation == _generation:
+        if self._tree is not None and self.generation == _generation:
             self._tree.destroy()
-            _live.discard(self)
         self._tree = None
 
     def __del__(self):

@@ -6,6 +6,11 @@ insertion sort inside each cell so that the particles of a cell are always in in
 order. Every physics loop is a gather over the 3^dim neighbouring cells in that fixed order, so
 sums never depend on thread scheduling: a run is bit-for-bit reproducible on the CPU.
 
+Sizes are values, not constants: the grid is allocated for at most ``particle_capacity``
+particles and ``capacity`` cells, and the live counts (particles, cells) and the period are
+stored in fields that its kernels read, so one grid (and its compiled kernels) serves every
+scene that fits in it (:meth:`CellGrid.reset`, tishock.kernels.pool).
+
 Nothing is dropped silently: a particle outside the grid, a cell smaller than the kernel support
 or a grid needing more cells than were allocated is reported: the first by a bit of ``status``
 that the host reads after each build (:meth:`CellGrid.build`), the second by the solver's own
@@ -30,15 +35,17 @@ _BLOCK = 256
 class CellGrid:
     """Uniform cells of side >= the largest kernel support, over a box that covers the particles.
 
-    dim: 1 or 2. periodic_x: period along axis 0 (None: not periodic). capacity: the number of
-    cells allocated (fixed for the life of the grid).
+    dim: 1 or 2. n_particles: the particles it sorts (and at most ever holds, unless
+    ``particle_capacity`` is larger). periodic_x: period along axis 0 (None: not periodic; a
+    periodic grid stays periodic, its period may change with :meth:`reset`). capacity: the number
+    of cells allocated (fixed for the life of the grid).
     """
 
-    def __init__(self, n_particles: int, dim: int, capacity: int, real, periodic_x: float | None = None):
-        self.n = int(n_particles)
+    def __init__(self, n_particles: int, dim: int, capacity: int, real, periodic_x: float | None = None,
+                 particle_capacity: int | None = None):
+        self.particle_capacity = max(int(n_particles), int(particle_capacity or 0))
         self.dim = dim
         self.capacity = int(capacity)
-        self.periodic_x = periodic_x
         self.periodic = periodic_x is not None
         self.n_rows = 3 ** (dim - 1)  # rows of neighbour cells (each row: 3 cells along x)
         self.real = real
@@ -46,7 +53,8 @@ class CellGrid:
         ivec = ti.types.vector(dim, ti.i32)
         vec = ti.types.vector(dim, real)
         fs = self.fields = FieldSet()
-        self.cell_of, self.sorted = fs.field(ti.i32, self.n), fs.field(ti.i32, self.n)
+        self.cell_of = fs.field(ti.i32, self.particle_capacity)
+        self.sorted = fs.field(ti.i32, self.particle_capacity)
         self.count, self.fill = fs.field(ti.i32, self.capacity), fs.field(ti.i32, self.capacity)
         self.start = fs.field(ti.i32, self.capacity + 1)
         self.block_sum = fs.field(ti.i32, self.n_blocks)
@@ -54,8 +62,24 @@ class CellGrid:
         self.inv_cell, self.cell_size = fs.field(real), fs.field(real)
         self.dims = fs.field(ivec)
         self.status = fs.field(ti.i32)
+        self.n_live, self.cells_live, self.period = fs.field(ti.i32), fs.field(ti.i32), fs.field(real)
         fs.finalize()
         self.n_cells = 0
+        self.reset(n_particles, periodic_x)
+
+    def reset(self, n_particles: int, periodic_x: float | None = None) -> None:
+        """Make the grid sort n_particles particles (at most its particle capacity), periodic
+        along x with period periodic_x if the grid is periodic; :meth:`configure` follows."""
+        if not 0 < n_particles <= self.particle_capacity or (periodic_x is not None) != self.periodic:
+            raise ValueError(f"a grid for at most {self.particle_capacity} particles, "
+                             f"{'periodic' if self.periodic else 'not periodic'} along x, cannot hold "
+                             f"{n_particles} particles with periodic_x={periodic_x!r}")
+        self.n = int(n_particles)
+        self.periodic_x = periodic_x
+        self.n_live[None] = self.n
+        self.period[None] = periodic_x if self.periodic else 0.0
+        self.n_cells = 0
+        self.cells_live[None] = 0
 
     # ---- host side -----------------------------------------------------------------------
     def destroy(self) -> None:
@@ -81,6 +105,7 @@ class CellGrid:
             raise RuntimeError(f"neighbour grid overflow: {total} cells of side {side:.4g} um are needed to cover "
                                f"[{lo}, {hi}] um, {self.capacity} were allocated")
         self.n_cells = total
+        self.cells_live[None] = total
         self.origin[None] = lo.tolist()
         self.cell_size[None] = side
         self.inv_cell[None] = 1.0 / side
@@ -101,6 +126,7 @@ class CellGrid:
         if int(np.prod(dims)) > self.capacity:
             raise RuntimeError(f"neighbour grid overflow: {int(np.prod(dims))} cells, {self.capacity} allocated")
         self.n_cells = int(np.prod(dims))
+        self.cells_live[None] = self.n_cells
         self.origin[None] = [float(v) for v in np.asarray(origin).reshape(self.dim)]
         self.cell_size[None] = float(cell_size)
         self.inv_cell[None] = float(inv_cell)
@@ -140,7 +166,7 @@ class CellGrid:
     @ti.kernel
     def _pairs(self, x: ti.template(), radius: ti.f64, out: ti.template(), count: ti.template()):
         cap = out.shape[0]
-        for i in range(self.n):
+        for i in range(self.n_live[None]):
             c = self.home_cell(x[i])
             for k_row in range(self.n_rows):
                 b1, e1, b2, e2 = self.row_span(c, k_row)
@@ -181,7 +207,7 @@ class CellGrid:
         """x_j - x_i, with the minimum image along periodic x."""
         d = xj - xi
         if ti.static(self.periodic):
-            L = ti.static(self.periodic_x)
+            L = self.period[None]
             d[0] -= L * ti.round(d[0] / L)
         return d
 
@@ -225,18 +251,18 @@ class CellGrid:
         for d in ti.static(range(self.dim)):
             self.lo[None][d] = big
             self.hi[None][d] = -big
-        for i in range(self.n):
+        for i in range(self.n_live[None]):
             for d in ti.static(range(self.dim)):
                 ti.atomic_min(self.lo[None][d], x[i][d])
                 ti.atomic_max(self.hi[None][d], x[i][d])
 
     @ti.kernel
     def _assign(self, x: ti.template()):
-        for c in range(self.capacity):
+        for c in range(self.cells_live[None]):
             self.count[c] = 0
             self.fill[c] = 0
         dims = self.dims[None]
-        for i in range(self.n):
+        for i in range(self.n_live[None]):
             raw = self.cell_coords(x[i])
             for d in ti.static(range(self.dim)):
                 if ti.static(self.periodic and d == 0):
@@ -249,30 +275,32 @@ class CellGrid:
 
     @ti.kernel
     def _scan(self):
-        for b in range(self.n_blocks):
+        n_cells = self.cells_live[None]
+        n_blocks = (n_cells + _BLOCK - 1) // _BLOCK
+        for b in range(n_blocks):
             s = 0
             for k in range(_BLOCK):
                 c = b * _BLOCK + k
-                if c < self.capacity:
+                if c < n_cells:
                     self.start[c] = s
                     s += self.count[c]
             self.block_sum[b] = s
         ti.loop_config(serialize=True)
-        for b in range(1, self.n_blocks):
+        for b in range(1, n_blocks):
             self.block_sum[b] += self.block_sum[b - 1]
-        for c in range(self.capacity):
+        for c in range(n_cells):
             b = c // _BLOCK
             if b > 0:
                 self.start[c] += self.block_sum[b - 1]
-        self.start[self.capacity] = self.n
+        self.start[n_cells] = self.n_live[None]
 
     @ti.kernel
     def _scatter(self):
-        for i in range(self.n):
+        for i in range(self.n_live[None]):
             c = self.cell_of[i]
             k = ti.atomic_add(self.fill[c], 1)
             self.sorted[self.start[c] + k] = i
-        for c in range(self.capacity):  # insertion sort: index order inside each cell
+        for c in range(self.cells_live[None]):  # insertion sort: index order inside each cell
             b = self.start[c]
             e = self.start[c + 1]
             for k in range(b + 1, e):

@@ -146,6 +146,7 @@ from . import strength as strength_formulas
 from . import tension
 from .fields import FieldSet
 from .grid import CellGrid
+from .state import ParticleState
 
 #: solver status bits (the grid's is 1)
 CELL_TOO_SMALL = 2
@@ -192,90 +193,90 @@ PISTON_CONTACTS = ("stick", "slip")
 
 
 @dataclass(frozen=True)
-class SolverConfig:
-    """Compile-time choices of the solver (each distinct value compiles its own kernels)."""
+class KernelSwitches:
+    """The kernels' compile-time choices (derived from the solver options by
+    tishock.simulation.SolverOptions.kernel_switches, which holds their defaults): each distinct value (with the precision) compiles its
+    own kernels, once per process (tishock.kernels.pool). Every number the kernels read (h_factor,
+    the CFL number, the artificial stress's eps, the period, the symmetry planes, the drive table,
+    the particle and cell counts) is a value set by :meth:`ContactSPH.load`, not part of this."""
 
     dim: int
     eos_kinds: tuple[str, ...]  # EoS kind of each material, by material index
     strength: bool  # any material with a deviator
-    h_factor: float = 1.2  # h = h_factor * D, D = (m/rho)^(1/dim)
-    cfl: float = 0.3
-    periodic_x: float | None = None  # period (um) along x, 2D only
-    mirror_x: tuple[float, float] | None = None  # symmetry planes x = a, b (um) bounding the domain, 2D only
-    continuity: str = "average"  # velocity in theta_dot and L: "average" or "contact" (see module doc)
-    drive_mode: str = "velocity"  # the piston table holds velocities (km/s) or pressures (GPa)
-    artificial_stress: float = 0.0  # eps of the artificial stress against the tensile instability (0: none)
-    spall: bool = False  # a material has a spall strength: particles fail (the ``failed`` flag)
-    reconstruction: str = "first"  # the contact's states: the particles' own ("first") or extrapolated ("second")
-    piston_contact: str = "stick"  # along the driven face: "stick" (no slip) or "slip" (free slip, mirror image)
+    continuity: str  # velocity in theta_dot and L: "average" or "contact" (see module doc)
+    drive_mode: str  # the piston table holds velocities (km/s) or pressures (GPa)
+    artificial_stress: bool  # the artificial stress against the tensile instability is on
+    spall: bool  # a material has a spall strength: particles fail (the ``failed`` flag)
+    reconstruction: str  # the contact's states: the particles' own ("first") or extrapolated ("second")
+    piston_contact: str  # 2D, along the driven face: "stick" (no slip) or "slip" (free slip, mirror image)
+    periodic: bool  # periodic along x (2D)
+    mirror: bool  # symmetry planes x = a, b bound the domain (2D)
+
+    def __post_init__(self):
+        for kind in self.eos_kinds:
+            if kind not in EOS_FORMULAS:
+                raise ValueError(f"eos kind {kind!r} is not known; choose one of {', '.join(EOS_FORMULAS)}")
+        if self.reconstruction not in RECONSTRUCTIONS:
+            raise ValueError(f"reconstruction={self.reconstruction!r} is not allowed; choose one of "
+                             f"{', '.join(RECONSTRUCTIONS)}")
+        if (self.mirror or self.periodic) and self.dim != 2 or (self.mirror and self.periodic):
+            raise ValueError("periodic_x and mirror_x (symmetry planes) are only allowed in 2D, and not together")
+        if self.dim == 1 and self.piston_contact != "stick":  # one face in 1D: the same kernels
+            object.__setattr__(self, "piston_contact", "stick")
 
 
 @ti.data_oriented
 class ContactSPH:
-    """The physics step over a :class:`ParticleState`: EoS, contact fluxes, deviator, integrator."""
+    """The physics step over its own :class:`ParticleState` (``s``): EoS, contact fluxes,
+    deviator, integrator. Built for a :class:`KernelSwitches`, a precision and capacities (particles,
+    grid cells, drive columns and samples); :meth:`load` gives it a scene's numbers."""
 
-    def __init__(self, state, config: SolverConfig, eos_params: np.ndarray, strength_params: np.ndarray,
-                 tension_limits: np.ndarray, drive_values: np.ndarray, drive_t0_ns: float, drive_dt_ns: float, drive_probe: np.ndarray,
-                 grid_capacity: int):
-        for kind in config.eos_kinds:
-            if kind not in EOS_FORMULAS:
-                raise ValueError(f"eos kind {kind!r} is not known; choose one of {', '.join(EOS_FORMULAS)}")
-        if config.reconstruction not in RECONSTRUCTIONS:  # (SolverOptions checks it first; this guards the kernels' API)
-            raise ValueError(f"reconstruction={config.reconstruction!r} is not allowed; choose one of "
-                             f"{', '.join(RECONSTRUCTIONS)}")
+    def __init__(self, switches: KernelSwitches, real, capacity: int, grid_capacity: int,
+                 drive_capacity: tuple[int, int]):
+        config = self.cfg = switches
         self.second = config.reconstruction == "second"
-        if self.second and not state.gradients:
-            raise ValueError("reconstruction='second' needs a ParticleState built with gradients=True")
-        self.s = state
-        self.cfg = config
         self.dim = config.dim
-        self.real = state.real
-        self.n = state.n
+        self.real = real
         self.n_mat = len(config.eos_kinds)
-        self.periodic = config.periodic_x is not None
-        self.mirror = config.mirror_x is not None
-        if self.mirror and (self.periodic or config.dim != 2):
-            raise ValueError("mirror_x (symmetry planes) is only allowed in 2D and without periodic_x")
+        self.periodic, self.mirror = config.periodic, config.mirror
         self.axis = config.dim - 1  # the shock (piston) direction: x in 1D, y in 2D
-        real = self.real
-        table = np.atleast_2d(np.asarray(drive_values, dtype=np.float64))
-        if table.shape[1] < 2:
-            table = np.repeat(table, 2, axis=1)
-        self.n_drive_cols, self.n_drive_t = table.shape
+        self.traction_drive = config.drive_mode == "pressure"
+        self.s = ParticleState(capacity, config.dim, real, config.strength, config.artificial_stress, config.spall,
+                               gradients=self.second)
+        self.capacity = self.s.capacity
+        self.drive_capacity = tuple(int(k) for k in drive_capacity)
+        cols = self.drive_capacity[0]
         fs = self.fields = FieldSet()
         self.mat_eos = fs.field(ti.types.vector(N_EOS_PARAMS, real), self.n_mat)
         self.mat_str = fs.field(ti.types.vector(4, real), self.n_mat)  # (G, poisson, constant-poisson flag, Y)
         self.mat_pmin, self.mat_c2_floor = (fs.field(real, self.n_mat) for _ in range(2))
         self.mat_spall = fs.field(ti.types.vector(2, real), self.n_mat)  # (spall strength, tensile-mean flag)
-        self.drive_table = fs.field(real, table.shape)
-        self.drive_probe = fs.field(ti.i32, self.n_drive_cols)
-        self.drive_col_v, self.drive_col_P = (fs.field(real, self.n_drive_cols) for _ in range(2))
+        self.drive_table = fs.field(real, self.drive_capacity)
+        self.drive_probe = fs.field(ti.i32, cols)
+        self.drive_col_v, self.drive_col_P = (fs.field(real, cols) for _ in range(2))
         self.dt_min, self.active_cut, self.u2_max, self.D_max = (fs.field(real) for _ in range(4))
         self.status, self.bad_particle = fs.field(ti.i32), fs.field(ti.i32)
         self.sum_real = fs.field(ti.f64)
         self.sum_vec = fs.field(ti.types.vector(self.dim, ti.f64))
+        # the scene's numbers (:meth:`load`): the drive table's extent and time axis, and the
+        # solver's constants in the form the formulas take them (products formed on the host, as
+        # the constants they replace were, so that a run is the same bit for bit)
+        self.drive_cols, self.drive_nt = fs.field(ti.i32), fs.field(ti.i32)
+        self.drive_t0, self.drive_inv_dt = fs.field(real), fs.field(real)
+        self.half_h_factor = fs.field(real)  # h_ij = half_h_factor (D_i + D_j)
+        self.reach_factor = fs.field(real)  # the widest support of i's pairs: reach_factor (D_i + D_max)
+        self.support = fs.field(real)  # SUPPORT h_factor: the support in units of D
+        self.cfl_h = fs.field(real)  # dt = cfl_h D / c_l
+        self.eps_art = fs.field(real)  # the artificial stress's eps
+        self.f_ref = fs.field(real)  # the kernel shape at the initial spacing, w(1/h_factor)
+        self.plane_a, self.plane_b = fs.field(real), fs.field(real)  # the symmetry planes
+        self.period = fs.field(real)  # the period along x
         fs.finalize()
-        eos_params = np.asarray(eos_params, dtype=np.float64)
-        padded = np.zeros((self.n_mat, N_EOS_PARAMS))
-        padded[:, : eos_params.shape[1]] = eos_params
-        self.mat_eos.from_numpy(padded.astype(_np(real)))
-        self.mat_str.from_numpy(np.asarray(strength_params, dtype=_np(real)).reshape(self.n_mat, 4))
-        # per material (rows of tension_limits): pressure floor, squared-sound-speed floor
-        # (cavitating fluids only), spall strength (GPa; 1e30: none) and its criterion's flag
-        limits = np.asarray(tension_limits, dtype=np.float64).reshape(self.n_mat, 4)
-        self.mat_pmin.from_numpy(np.maximum(limits[:, 0], -1e30).astype(_np(real)))
-        self.mat_c2_floor.from_numpy(limits[:, 1].astype(_np(real)))
-        self.mat_spall.from_numpy(np.stack([np.minimum(limits[:, 2], 1e30), limits[:, 3]], axis=1).astype(_np(real)))
-        self.drive_table.from_numpy(table.astype(_np(real)))
-        self.drive_t0 = float(drive_t0_ns)
-        self.drive_inv_dt = 1.0 / float(drive_dt_ns)
-        self.drive_probe.from_numpy(np.asarray(drive_probe, dtype=np.int32).reshape(self.n_drive_cols))
-        self.traction_drive = config.drive_mode == "pressure"
-        self.grid = CellGrid(self.n, self.dim, grid_capacity, real, config.periodic_x)
-        self.support = smoothing.SUPPORT * config.h_factor
+        self.grid = CellGrid(self.capacity, self.dim, grid_capacity, real, 0.0 if config.periodic else None)
+        self.key = (config, real, self.n_mat)
         mat = ti.types.matrix(self.dim, self.dim, real)
         vec = ti.types.vector(self.dim, real)
-        gsig = ti.types.matrix(state.n_S, self.dim, real)
+        gsig = ti.types.matrix(self.s.n_S, self.dim, real)
         #: particle i's state as each of its pairs reads it (:meth:`own_state`; gU, gsig: its
         #: gradients, zero in first order)
         self.own_t = ti.types.struct(U=vec, rho=real, D=real, Z=real, Zt=real, sig=mat, R=mat, wall=real, n=real,
@@ -284,12 +285,65 @@ class ContactSPH:
         #: pair's separation from its gradients (zero in first order) (:meth:`image_state`)
         self.nb_t = ti.types.struct(U=vec, sig=mat, dU=vec, dsig=mat)
 
+    def fits(self, n: int, grid_capacity: int, drive_shape: tuple[int, int]) -> bool:
+        """Whether a scene of n particles, this many grid cells and this drive table fits."""
+        return (n <= self.capacity and grid_capacity <= self.grid.capacity
+                and all(k <= c for k, c in zip(drive_shape, self.drive_capacity)))
+
+    def load(self, n: int, h_factor: float, cfl: float, artificial_stress: float, periodic_x: float | None,
+             mirror_x: tuple[float, float] | None, eos_params: np.ndarray, strength_params: np.ndarray,
+             tension_limits: np.ndarray, drive_values: np.ndarray, drive_t0_ns: float, drive_dt_ns: float,
+             drive_probe: np.ndarray) -> None:
+        """Take a scene: n particles (their values are uploaded to ``s`` next), the solver's
+        numbers, the materials' tables (a row each) and the drive table v[column, k] at
+        t0 + k dt."""
+        table = np.atleast_2d(np.asarray(drive_values, dtype=np.float64))
+        if table.shape[1] < 2:
+            table = np.repeat(table, 2, axis=1)
+        if not self.fits(n, 0, table.shape):
+            raise ValueError(f"a scene of {n} particles and a {table.shape} drive table does not fit a solver "
+                             f"built for {self.capacity} particles and {self.drive_capacity}")
+        if (periodic_x is not None) != self.periodic or (mirror_x is not None) != self.mirror:
+            raise ValueError("periodic_x and mirror_x must match the kernel switches the solver was built for")
+        real = _np(self.real)
+        self.s.resize(n)
+        self.grid.reset(n, periodic_x)
+        full = np.zeros(self.drive_capacity)
+        full[: table.shape[0], : table.shape[1]] = table
+        self.drive_table.from_numpy(full.astype(real))
+        self.drive_cols[None], self.drive_nt[None] = table.shape
+        self.drive_t0[None] = float(drive_t0_ns)
+        self.drive_inv_dt[None] = 1.0 / float(drive_dt_ns)
+        probe = np.zeros(self.drive_capacity[0], dtype=np.int32)
+        probe[: table.shape[0]] = np.asarray(drive_probe, dtype=np.int32).reshape(table.shape[0])
+        self.drive_probe.from_numpy(probe)
+        self.half_h_factor[None] = 0.5 * h_factor
+        self.reach_factor[None] = smoothing.SUPPORT * 0.5 * h_factor
+        self.support[None] = smoothing.SUPPORT * h_factor
+        self.cfl_h[None] = cfl * h_factor
+        self.eps_art[None] = artificial_stress
+        self.f_ref[None] = float(smoothing.cubic_spline_shape(1.0 / h_factor))
+        self.plane_a[None], self.plane_b[None] = mirror_x if mirror_x is not None else (0.0, 0.0)
+        self.period[None] = periodic_x if periodic_x is not None else 0.0
+        eos_params = np.asarray(eos_params, dtype=np.float64)
+        padded = np.zeros((self.n_mat, N_EOS_PARAMS))
+        padded[:, : eos_params.shape[1]] = eos_params
+        self.mat_eos.from_numpy(padded.astype(real))
+        self.mat_str.from_numpy(np.asarray(strength_params, dtype=real).reshape(self.n_mat, 4))
+        # per material (rows of tension_limits): pressure floor, squared-sound-speed floor
+        # (cavitating fluids only), spall strength (GPa; 1e30: none) and its criterion's flag
+        limits = np.asarray(tension_limits, dtype=np.float64).reshape(self.n_mat, 4)
+        self.mat_pmin.from_numpy(np.maximum(limits[:, 0], -1e30).astype(real))
+        self.mat_c2_floor.from_numpy(limits[:, 1].astype(real))
+        self.mat_spall.from_numpy(np.stack([np.minimum(limits[:, 2], 1e30), limits[:, 3]], axis=1).astype(real))
+        self.u2_max[None] = 0.0
+
     # ---- the piston table -----------------------------------------------------------------
     @ti.func
     def drive_value(self, col, t):
         """Linear interpolation of the drive table row col at time t (held outside the table)."""
-        s = (t - self.drive_t0) * self.drive_inv_dt
-        k = ti.min(ti.max(ti.cast(ti.floor(s), ti.i32), 0), self.n_drive_t - 2)
+        s = (t - self.drive_t0[None]) * self.drive_inv_dt[None]
+        k = ti.min(ti.max(ti.cast(ti.floor(s), ti.i32), 0), self.drive_nt[None] - 2)
         w = ti.min(ti.max(s - k, 0.0), 1.0)
         return (1.0 - w) * self.drive_table[col, k] + w * self.drive_table[col, k + 1]
 
@@ -309,7 +363,7 @@ class ContactSPH:
         and recede on the other), and the shear traction is that of the face's mirror image
         (:meth:`slip_wall_contact`).
         """
-        for col in range(self.n_drive_cols):
+        for col in range(self.drive_cols[None]):
             val = self.drive_value(col, ti.cast(t, self.real))
             if ti.static(self.traction_drive):
                 self.drive_col_P[col] = val
@@ -318,7 +372,7 @@ class ContactSPH:
                 Z = self.s.rho[p] * self.s.cl[p]
                 val = self.s.U[p][self.axis] + (val + sig) / Z
             self.drive_col_v[col] = val
-        for i in range(self.n):
+        for i in range(self.s.n_live[None]):
             col = self.s.drive[i]
             if col >= 0:
                 v = ti.Vector.zero(self.real, self.dim)
@@ -334,14 +388,14 @@ class ContactSPH:
         (ahead of it the discrete front's tail, which decays by about a decade per 3 D, is below
         that), plus 1.5 kernel supports (``active_cut``)."""
         self.u2_max[None] = 0.0
-        for i in range(self.n):
+        for i in range(self.s.n_live[None]):
             ti.atomic_max(self.u2_max[None], self.s.U[i].norm_sqr())
         self.active_cut[None] = ti.cast(-1e30, self.real)
         u2_rest = self.u2_max[None] * REST_FRACTION * REST_FRACTION
-        for i in range(self.n):
+        for i in range(self.s.n_live[None]):
             if self.s.U[i].norm_sqr() > u2_rest:
                 ti.atomic_max(self.active_cut[None], self.s.x[i][self.axis])
-        self.active_cut[None] += self.support * self.D_max[None] * 1.5
+        self.active_cut[None] += self.support[None] * self.D_max[None] * 1.5
 
     # ---- per-particle state from the EoS ---------------------------------------------------
     @ti.func
@@ -370,7 +424,7 @@ class ContactSPH:
         self.dt_min[None] = ti.cast(1e30, self.real)
         self.D_max[None] = 0.0
         e_floor = energy_floor(self.u2_max[None])
-        for i in range(self.n):
+        for i in range(self.s.n_live[None]):
             m = self.s.mat[i]
             rho = self.s.rho[i]
             P, c2 = self.eos_state(m, rho, self.s.e[i])
@@ -397,8 +451,8 @@ class ContactSPH:
             D = self.spacing(i)
             self.s.D[i] = D
             ti.atomic_max(self.D_max[None], D)
-            ti.atomic_min(self.dt_min[None], self.cfg.cfl * self.cfg.h_factor * D / self.s.cl[i])
-        if self.support * self.D_max[None] > self.grid.cell_size[None]:
+            ti.atomic_min(self.dt_min[None], self.cfl_h[None] * D / self.s.cl[i])
+        if self.support[None] * self.D_max[None] > self.grid.cell_size[None]:
             self.status[None] |= CELL_TOO_SMALL
 
     @ti.func
@@ -458,7 +512,7 @@ class ContactSPH:
         of the last full evaluation (the lattice has not moved). Piston particles get no gradients
         (their contacts take first-order states).
         """
-        for i in range(self.n):
+        for i in range(self.s.n_live[None]):
             xi = self.s.x[i]
             left_out = skip and xi[self.axis] > self.active_cut[None]
             if ti.static(gradients):
@@ -481,7 +535,7 @@ class ContactSPH:
             r_max = ti.cast(0.0, self.real)
             # candidates farther than the widest possible support are dropped before any of their
             # state is read (two thirds of the 3^dim cells' particles)
-            reach = smoothing.SUPPORT * 0.5 * self.cfg.h_factor * (own.D + self.D_max[None])
+            reach = self.reach_factor[None] * (own.D + self.D_max[None])
             reach2 = reach * reach
             # the neighbours themselves (image 0), then their images in the symmetry planes x = a
             # (image 1) and x = b (image 2), each found from the cell of i's own image in that plane
@@ -532,7 +586,7 @@ class ContactSPH:
                 L = 2.0 * self.corrected_gradient(acc_L, acc_B)
                 self.s.theta_dot[i] = L.trace()
                 self.s.kn_next[i] = acc_B.trace() / self.dim
-                if ti.static(self.cfg.artificial_stress > 0.0):
+                if ti.static(self.cfg.artificial_stress):
                     self.s.kf_next[i] = acc_F / ti.max(acc_B.trace(), 1e-30)
                 if ti.static(self.cfg.strength):
                     self.s.dS[i] = self.deviator_rate(i, L)
@@ -570,7 +624,7 @@ class ContactSPH:
     @ti.func
     def mirror_plane(self, image):
         """x of the symmetry plane of image 1 (x = a) or image 2 (x = b)."""
-        return ti.select(image == 1, ti.cast(self.cfg.mirror_x[0], self.real), ti.cast(self.cfg.mirror_x[1], self.real))
+        return ti.select(image == 1, self.plane_a[None], self.plane_b[None])
 
     @ti.func
     def image_separation(self, xi, j, image):
@@ -660,7 +714,7 @@ class ContactSPH:
         dL = ti.Matrix.zero(self.real, self.dim, self.dim)
         dS = ti.Matrix.zero(self.real, self.s.n_S, self.dim)
         r = d.norm()
-        h = 0.5 * self.cfg.h_factor * (own.D + self.s.D[j])
+        h = self.half_h_factor[None] * (own.D + self.s.D[j])
         if r < smoothing.SUPPORT * h and r > 0.0:
             e = d / r
             w = self.s.mass[j] / self.s.rho[j] * smoothing.cubic_spline_dwdr_abs(r, h, self.dim)
@@ -687,7 +741,7 @@ class ContactSPH:
         de = ti.cast(0.0, self.real)
         slip = False
         r = d.norm()
-        h = 0.5 * self.cfg.h_factor * (Di + self.s.D[j])
+        h = self.half_h_factor[None] * (Di + self.s.D[j])
         if r < smoothing.SUPPORT * h and r > 0.0:
             e = d / r
             w = self.s.mass[j] / self.s.rho[j] * smoothing.cubic_spline_dwdr_abs(r, h, self.dim)
@@ -768,10 +822,10 @@ class ContactSPH:
                         ut, st = ut_w, st_w
                 U_star += ut * tv
                 T_star += st * tv
-            if ti.static(self.cfg.artificial_stress > 0.0):
+            if ti.static(self.cfg.artificial_stress):
                 # the artificial stress (module tension): (f^n - kf_ij) (R_i + R_j)/2 . e, where
                 # either side is in tension, not across a piston contact or an opened one
-                f = smoothing.cubic_spline_shape(r / h) / float(smoothing.cubic_spline_shape(1.0 / self.cfg.h_factor))
+                f = smoothing.cubic_spline_shape(r / h) / self.f_ref[None]
                 fn = tension.artificial_stress_weight(f)
                 dF = w * r * fn
                 R_sum = R_i + self.artificial_stress(sig_j)
@@ -867,8 +921,8 @@ class ContactSPH:
     def artificial_stress(self, sig):
         """The artificial stress R of a stress sigma (``tension``; zero when switched off)."""
         R = ti.Matrix.zero(self.real, self.dim, self.dim)
-        if ti.static(self.cfg.artificial_stress > 0.0):
-            eps = ti.static(self.cfg.artificial_stress)
+        if ti.static(self.cfg.artificial_stress):
+            eps = self.eps_art[None]
             if ti.static(self.dim == 1):
                 R[0, 0] = tension.artificial_stress_uniaxial(sig[0, 0], eps)
             else:
@@ -927,14 +981,14 @@ class ContactSPH:
 
     @ti.kernel
     def copy_norm(self):
-        for i in range(self.n):
+        for i in range(self.s.n_live[None]):
             self.s.kn[i] = self.s.kn_next[i]
-            if ti.static(self.cfg.artificial_stress > 0.0):
+            if ti.static(self.cfg.artificial_stress):
                 self.s.kf[i] = self.s.kf_next[i]
 
     @ti.kernel
     def save_state(self):
-        for i in range(self.n):
+        for i in range(self.s.n_live[None]):
             self.s.x_n[i] = self.s.x[i]
             self.s.U_n[i] = self.s.U[i]
             self.s.rho_n[i] = self.s.rho[i]
@@ -952,14 +1006,14 @@ class ContactSPH:
         a = ti.cast(w_start, self.real)  # weight of the start-of-step state
         b = 1.0 - a
         c = ti.cast(w_rate, self.real) * dt
-        for i in range(self.n):
+        for i in range(self.s.n_live[None]):
             x = a * self.s.x_n[i] + b * self.s.x[i] + c * self.s.U[i]
             if ti.static(self.periodic):
-                L = ti.static(self.cfg.periodic_x)
+                L = self.period[None]
                 x[0] -= L * ti.floor(x[0] / L)
             self.s.x[i] = x
             self.s.kn[i] = self.s.kn_next[i]
-            if ti.static(self.cfg.artificial_stress > 0.0):
+            if ti.static(self.cfg.artificial_stress):
                 self.s.kf[i] = self.s.kf_next[i]
             if self.s.drive[i] < 0:  # piston particles: prescribed velocity, state frozen
                 U_rates = self.s.U[i]  # the velocity the rates were evaluated at
@@ -1009,7 +1063,7 @@ class ContactSPH:
         self.sum_real[None] = 0.0
         self.sum_vec[None] = ti.Vector.zero(ti.f64, self.dim)
         ti.loop_config(serialize=True)
-        for i in range(self.n):
+        for i in range(self.s.n_live[None]):
             m = ti.cast(self.s.mass[i], ti.f64)
             U = ti.cast(self.s.U[i], ti.f64)
             en = m * ti.cast(self.s.e[i], ti.f64)
@@ -1020,9 +1074,10 @@ class ContactSPH:
 
     # ---- the solver's face: what the host calls, values returned -----------------------------
     def destroy(self) -> None:
-        """Free the solver's and its grid's fields (the particle state is its owner's)."""
+        """Free the solver's, its grid's and its particle state's fields."""
         self.fields.destroy()
         self.grid.destroy()
+        self.s.destroy()
 
     def check_state(self) -> tuple[int, int]:
         """EoS state, shear modulus and CFL step of every particle, with the loop guard's checks

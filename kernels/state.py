@@ -2,7 +2,9 @@
 
 1D (uniaxial strain along x) and 2D (plane strain in x-y) share this class: the dimension and
 whether the stress deviator exists are fixed when it is built (compile-time switches in every
-kernel that reads it). Units: x um, U km/s, rho g/cm^3, e MJ/kg, P and S GPa, mass g/cm^3 um^dim.
+kernel that reads it). The fields hold up to ``capacity`` particles; the live count n is a value
+(``n_live``, which every loop reads), so one state and its compiled kernels serve any scene of
+at most that many particles (tishock.kernels.pool). Units: x um, U km/s, rho g/cm^3, e MJ/kg, P and S GPa, mass g/cm^3 um^dim.
 """
 
 
@@ -26,13 +28,15 @@ class ParticleState:
     ``artificial_stress`` the artificial stress's share kf of the kernel normalisation (and its
     next value); ``spall`` the failure flag; ``gradients`` the velocity gradient gU (gU_ab =
     dU_a/dx_b) and the stress gradient gsig (rows: the stress components sigma_xx, sigma_yy,
-    sigma_xy in 2D, sigma_xx in 1D; columns: d/dx_b) of the second-order contact states."""
+    sigma_xy in 2D, sigma_xx in 1D; columns: d/dx_b) of the second-order contact states.
+    ``capacity``: the particles the fields can hold (default n)."""
 
     def __init__(self, n: int, dim: int, real, strength: bool, artificial_stress: bool = False,
-                 spall: bool = False, gradients: bool = False):
+                 spall: bool = False, gradients: bool = False, capacity: int | None = None):
         if dim not in (1, 2):
             raise ValueError(f"dim={dim!r} is not allowed; tishock runs in 1 or 2 dimensions")
-        self.n, self.dim, self.real, self.strength = int(n), dim, real, bool(strength)
+        self.capacity = max(int(n), int(capacity or 0))
+        self.dim, self.real, self.strength = dim, real, bool(strength)
         self.artificial_stress, self.spall = bool(artificial_stress), bool(spall)
         self.gradients = bool(gradients)
         self.n_S = len(DEVIATOR_NAMES[dim])
@@ -64,10 +68,19 @@ class ParticleState:
         # what the step writes and reads of particle i only
         neighbour = [k for k in NEIGHBOUR_READ if k in names]
         self._fields = FieldSet()
-        self._fields.interleave(self.n, [getattr(self, k) for k in neighbour])
-        self._fields.interleave(self.n, [getattr(self, k) for k in names if k not in neighbour])
+        self._fields.interleave(self.capacity, [getattr(self, k) for k in neighbour])
+        self._fields.interleave(self.capacity, [getattr(self, k) for k in names if k not in neighbour])
+        self.n_live = self._fields.field(ti.i32)
         self._fields.finalize()
         self.field_names = tuple(names)
+        self.resize(n)
+
+    def resize(self, n: int) -> None:
+        """Hold n particles (at most the capacity) from now on; their values are uploaded next."""
+        if not 0 < int(n) <= self.capacity:
+            raise ValueError(f"n={n!r} particles is not allowed in a state of capacity {self.capacity}")
+        self.n = int(n)
+        self.n_live[None] = self.n
 
     def evolved_names(self) -> list[str]:
         """The fields the step loop evolves (what a checkpoint holds to continue bit for bit)."""
@@ -90,14 +103,21 @@ class ParticleState:
         return total
 
     def upload(self, arrays: dict[str, np.ndarray]) -> None:
-        """Copy host arrays (names as the fields) into the fields, cast to the field dtype."""
+        """Copy host arrays of the n live particles (names as the fields) into the fields, cast to
+        the field dtype (the slots past n are zeroed)."""
         for name, value in arrays.items():
             f = getattr(self, name)
             dtype = np.int32 if f.dtype == ti.i32 else (np.float64 if self.real == ti.f64 else np.float32)
-            f.from_numpy(np.ascontiguousarray(value, dtype=dtype))
+            value = np.asarray(value, dtype=dtype)
+            if len(value) != self.n:
+                raise ValueError(f"{name}: {len(value)} values for {self.n} particles")
+            full = np.zeros((self.capacity,) + value.shape[1:], dtype=dtype)
+            full[: self.n] = value
+            f.from_numpy(full)
 
     def download(self, names) -> dict[str, np.ndarray]:
-        return {name: getattr(self, name).to_numpy() for name in names}
+        """Host copies of the n live particles' values of these fields."""
+        return {name: getattr(self, name).to_numpy()[: self.n] for name in names}
 
     def destroy(self) -> None:
         """Free the device memory of these fields (else freed when the state is collected)."""

@@ -102,5 +102,5 @@ def interface_pair(sim: Simulation) -> tuple[int, int]:
 
 def pair_velocity_kms(sim: Simulation, pair: tuple[int, int]) -> float:
     """The interface velocity: the mean velocity of the interface pair."""
-    U = sim.state.U.to_numpy()
+    U = sim.state.download(["U"])["U"]
     return float(0.5 * (U[pair[0], 0] + U[pair[1], 0]))

@@ -41,6 +41,11 @@ from tishock.materials import Material, Strength
 from tishock.particles import ParticleSet
 from tishock.simulation import PistonDrive, SceneInfo, Simulation, SolverOptions
 
+#: the diamond scenes' solver options: the solver's defaults (tishock.simulation.SolverOptions)
+#: but for the artificial stress against the tensile instability, on (eps = 0.1), and the driven
+#: face, which slides under the ablator plasma ("slip")
+SOLVER = SolverOptions(artificial_stress=0.1, piston_contact="slip")
+
 SAMPLE_NS = 0.1  # the fronts are sampled every 0.1 ns (SceneInfo.sample_ns); output times lie on that grid
 DRIVE_SAMPLE_NS = 0.01
 
@@ -88,13 +93,16 @@ class DiamondScene:
     output_times_ns: tuple = field(default=(3.0, 5.0, 8.0, 10.0, 12.0))
     gauges_um: tuple = field(default=(25.0, 50.0, 100.0, 150.0))  # fixed gauges on the spot axis (y, um)
     lagrangian_gauges_um: tuple = field(default=(25.0, 50.0, 100.0, 150.0))  # particles starting at these y
-    cfl: float = 0.3
-    h_factor: float = 1.2  # smoothing length h = h_factor D (kernel support 2h)
-    continuity: str = "average"  # the velocity of the volume change and work (tishock.kernels.sph)
-    artificial_stress: float = 0.1  # eps of the artificial stress against the tensile instability (0: off)
-    integrator: str = "midpoint"  # "midpoint" (one rates evaluation per step) or "heun" (two; tishock.kernels.sph)
-    reconstruction: str = "first"  # the contact states: the particles' own ("first") or extrapolated ("second")
-    piston_contact: str = "slip"  # 2D: the piston lets the driven face slide ("slip") or holds it ("stick")
+    # the solver's options (tishock.simulation.SolverOptions; defaults: SOLVER)
+    cfl: float = SOLVER.cfl
+    h_factor: float = SOLVER.h_factor  # smoothing length h = h_factor D (kernel support 2h)
+    continuity: str = SOLVER.continuity  # the velocity of the volume change and work (tishock.kernels.sph)
+    artificial_stress: float = SOLVER.artificial_stress  # eps of the artificial stress (0: off)
+    integrator: str = SOLVER.integrator  # "midpoint" (one rates evaluation per step) or "heun" (two)
+    reconstruction: str = SOLVER.reconstruction  # the contact states: the particles' own ("first") or
+    # extrapolated ("second")
+    piston_contact: str = SOLVER.piston_contact  # 2D: the driven face slides ("slip") or is held ("stick")
+    skip_at_rest: bool = SOLVER.skip_at_rest  # no rates for the particles no wave has reached
     spall: bool = False  # the sample fails where its largest principal tension exceeds spall_GPa (docs/tension.md;
     # under spall_criterion "principal_tensile_mean" only where its mean stress is tensile too)
     spall_GPa: float | None = None  # default: the material's (diamond 16.5 GPa, Abrosimov et al. 2014)
@@ -220,9 +228,8 @@ class DiamondScene:
         return mat if self.spall_GPa is None else mat.with_spall(self.spall_GPa)
 
     def solver_options(self) -> SolverOptions:
-        return SolverOptions(cfl=self.cfl, h_factor=self.h_factor, continuity=self.continuity,
-                             artificial_stress=self.artificial_stress, integrator=self.integrator,
-                             reconstruction=self.reconstruction, piston_contact=self.piston_contact)
+        """The scene's solver options (every SolverOptions field is a scene field of that name)."""
+        return SolverOptions(**{f.name: getattr(self, f.name) for f in dataclasses.fields(SolverOptions)})
 
     def profile_table(self) -> ablator.ProfileTable:
         return io.load_profiles(self.profiles or ablator.SHIPPED_TABLE)

@@ -116,7 +116,7 @@ def measure(sim: Simulation, length_um: float, t_end_ns: float) -> SpallRun:
     def record(s):
         rows.append((s.t_ns, probe.value(s.state.U)))
         if not first:
-            failed = np.flatnonzero(s.state.failed.to_numpy())
+            failed = np.flatnonzero(s.state.download(["failed"])["failed"])
             if len(failed):
                 first.update(t_ns=s.t_ns, k=failed)
 
@@ -130,5 +130,5 @@ def measure(sim: Simulation, length_um: float, t_end_ns: float) -> SpallRun:
         x_fail = x0[first["k"]]
         answer = SpallAnswer(length_um - float(np.max(x_fail)), first["t_ns"] - arrival, float(u.max()),
                              pb["delta_u_fs_kms"] if pb["delta_u_fs_kms"] is not None else float("nan"))
-    failed_now = np.flatnonzero(sim.state.failed.to_numpy())
+    failed_now = np.flatnonzero(sim.state.download(["failed"])["failed"])
     return SpallRun(answer, t, u, arrival, x0[failed_now], pb, x0)

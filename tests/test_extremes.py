@@ -391,7 +391,7 @@ def run_free_surface(sample_ns: float = 0.1, **scene) -> FreeSurfaceRun:
     steps: list = []
 
     def record(s):
-        U = s.state.U.to_numpy()
+        U = s.state.download(["U"])["U"]
         steps.append((s.t_ns, U[rear, 0]))
 
     samples, incoming = [], []

@@ -32,33 +32,39 @@ def test_simulations_built_one_after_another_leave_no_fields_behind(f64):
     assert counts[0] == counts[1] == counts[2]
 
 
-def _field_ids(sim) -> tuple[int, int]:
-    """The ids Taichi's kernel cache keys the rates kernel by: the first and the last field's."""
-    return sim.state.x.snode.ptr.id, sim.state.P.snode.ptr.id
-
-
-def test_a_simulation_built_with_no_field_left_gets_the_same_field_ids(f64):
-    """The same scene built again after the first is closed (or dropped) restarts Taichi and gets
-    the same field ids, so its kernels are found in the cache; built while another simulation is
-    alive, it leaves that one running (new ids, its kernels compiled), and both step to the same
-    fields bit for bit."""
-    from tishock import runtime
-    from tishock.kernels import fields
+def test_a_simulation_reuses_the_solver_of_one_that_ended(f64):
+    """A simulation of the same kernel switches and precision takes the solver (fields and compiled
+    kernels) of one that was closed or dropped, whatever its particle count; one built while
+    another is alive gets a solver of its own, and the two step side by side to the same fields
+    bit for bit as a simulation on a fresh solver."""
+    from tishock.kernels import pool
 
     mat = get("diamond")
     first = piston.setup(mat, u_p_kms=1.0, length_um=5.0, D_um=0.5)
-    ids = _field_ids(first)
+    solver = first.solver
     first.close()
-    again = piston.setup(mat, u_p_kms=1.0, length_um=5.0, D_um=0.5)
-    assert _field_ids(again) == ids
-    beside = piston.setup(mat, u_p_kms=1.0, length_um=5.0, D_um=0.5)  # `again` is alive: no restart
-    assert _field_ids(beside) != ids and fields.live_sets() > 0
+    built = pool.built()
+    again = piston.setup(mat, u_p_kms=1.0, length_um=6.0, D_um=0.25)  # another particle count
+    assert again.solver is solver and pool.built() == built
+    beside = piston.setup(mat, u_p_kms=1.0, length_um=6.0, D_um=0.25)  # `again` is alive
+    assert beside.solver is not solver and pool.built() == built + 1
     for sim in (again, beside):
         for _ in range(5):
             sim.step()
     a, b = again.fields(), beside.fields()
     for k in ("x", "U", "rho", "e", "P"):
         assert (a[k] == b[k]).all(), k
-    assert not runtime.restart_if_idle()  # two simulations are alive
-    del again, beside, sim
-    assert runtime.restart_if_idle() and fields.trees_made() == 0
+    del again
+    gc.collect()
+    assert pool.free() >= 1  # the dropped simulation handed its solver back
+    with_other_switches = piston.setup(mat, u_p_kms=1.0, length_um=6.0, D_um=0.25, strength=None)
+    assert with_other_switches.solver is not solver
+
+
+def test_capacity_classes_are_at_most_41_percent_above_the_count():
+    from tishock.kernels.pool import capacity_class
+
+    for n in (1, 2, 3, 1000, 1025, 151_200, 1_224_000):
+        c = capacity_class(n, 1024)
+        assert max(n, 1024) <= c <= 1.4143 * max(n, 1024)
+    assert capacity_class(1024, 1024) == 1024 and capacity_class(2048, 1024) == 2048

@@ -21,8 +21,8 @@ def test_skipping_particles_at_rest_changes_nothing(f64):
     field stays equal to round-off (2D slab, strength on), and most particles were skipped."""
     runs = []
     for skip in (True, False):
-        sim = diamond.setup(dim=2, D_um=2.0, depth_um=160.0, t_end_ns=4.0, trim=False)
-        sim.skip_at_rest = skip
+        sim = diamond.setup(dim=2, D_um=2.0, depth_um=160.0, t_end_ns=4.0, trim=False, skip_at_rest=skip)
+        assert sim.skip_at_rest is skip
         sim.run(4.0)
         runs.append(sim.fields())
         if skip:

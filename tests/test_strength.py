@@ -60,8 +60,8 @@ def test_sph_stress_rate_of_a_rigidly_spinning_patch(f64):
     S = np.tile([12.0, -5.0, 3.0], (len(x), 1))
     sim.state.upload({"U": U, "S": S})
     sim._evaluate(0.0)
-    dS = sim.state.dS.to_numpy()
-    theta_dot = sim.state.theta_dot.to_numpy()
+    dS = sim.state.download(["dS"])["dS"]
+    theta_dot = sim.state.download(["theta_dot"])["theta_dot"]
     expect = np.array(st.jaumann_rotation_plane(12.0, -5.0, 3.0, -w))
     assert np.max(np.abs(theta_dot)) < 1e-10
     assert np.allclose(dS, expect[None, :], atol=1e-8 * np.abs(expect).max())

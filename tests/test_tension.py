@@ -346,8 +346,8 @@ def test_a_solid_expanding_into_failed_material_keeps_its_heat():
     x0, sample = f["x"][:, 0], f["drive"] < 0
     failed = (sample & (x0 > 0.5 * length)).astype(np.int32)
     rho = np.where(failed > 0, 0.9, 1.0) * f["rho"]
-    sim.state.failed.from_numpy(failed)
-    sim.state.rho.from_numpy(rho)
+    sim.state.upload({"failed": failed})
+    sim.state.upload({"rho": rho})
     c = spall.sound_speeds(spall.LINEAR_DIAMOND)[1]
     heat = np.zeros(len(x0))
     while sim.t_ns < 0.5 * length / c + 0.4:
@@ -407,7 +407,7 @@ def test_a_2d_slab_that_spalls_keeps_its_energy_books():
                                              spall=True))
     start = sim.energy_books()
     sim.run(7.0)
-    assert np.count_nonzero(sim.state.failed.to_numpy()) > 0
+    assert np.count_nonzero(sim.state.download(["failed"])["failed"]) > 0
     assert books_error(sim, start) < 1e-12
 
 

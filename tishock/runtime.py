@@ -56,8 +56,6 @@ class RuntimeInfo:
 
 
 _current: RuntimeInfo | None = None
-#: the arguments of the last :func:`init`, for :func:`restart_if_idle`
-_asked: dict = {}
 
 #: the environment variable naming tishock's kernel cache folder (default ~/.cache/tishock/taichi)
 CACHE_DIR_ENV = "TISHOCK_CACHE_DIR"
@@ -125,7 +123,7 @@ def init(arch: str = "auto", precision: str = "f64", threads: int | None = None,
 
 
 def _start(arch: str, precision: str, threads: int | None, debug: bool) -> RuntimeInfo:
-    global _current, _asked
+    global _current
     check_choice("arch", arch, ARCHS)
     check_choice("precision", precision, PRECISIONS)
     if threads is not None and (not isinstance(threads, int) or threads < 1):
@@ -159,36 +157,8 @@ def _start(arch: str, precision: str, threads: int | None, debug: bool) -> Runti
         raise RuntimeError("arch='gpu' was asked for but Taichi found neither CUDA nor Vulkan; "
                            "use arch='auto' or 'cpu' to run on the CPU")
     _current = RuntimeInfo(arch=got, precision=precision, threads=n_threads)
-    _asked = dict(arch=arch, precision=precision, threads=threads, debug=debug)
     log.info("tishock runtime: arch=%s precision=%s threads=%d", got, precision, n_threads)
     return _current
-
-
-def restart_if_idle() -> bool:
-    """Restart Taichi (as it was last started) if fields were made since it started and
-    none is left; True if it restarted.
-
-    Why: Taichi's kernel cache keys a compiled kernel by the ids of the fields it reads, and those
-    ids only grow within a start (a freed field's id is not reused). So the second simulation of a
-    process (a script's next scene, a test session's next test) never finds its kernels in the
-    cache, however often the same scene was run before, and compiles them anew (13-16 s to build
-    a small 2D scene on the 2-core machine of docs/speed.md, against 2.5-4.5 s cached). Built
-    right after a start, a simulation gets the same ids as any other built so, and the same scene
-    loads its kernels from the cache. Fields still alive (a simulation not closed, or not yet
-    collected) keep Taichi running: their simulation's kernels are compiled as before. Only
-    tishock's own fields (kernels.fields) are counted: a Taichi field a script made itself does
-    not survive the restart."""
-    import gc
-
-    from tishock.kernels import fields
-
-    if _current is None or fields.trees_made() == 0:
-        return False
-    gc.collect()  # a simulation dropped in a reference cycle frees its fields only when collected
-    if fields.live_sets():
-        return False
-    _start(**_asked)
-    return True
 
 
 def current() -> RuntimeInfo:

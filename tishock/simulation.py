@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import time
+import weakref
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -61,6 +62,18 @@ class SolverOptions:
 
         check_choice("reconstruction", self.reconstruction, sph.RECONSTRUCTIONS)
         check_choice("piston_contact", self.piston_contact, sph.PISTON_CONTACTS)
+
+    def kernel_switches(self, dim: int, materials: list[Material], drive_mode: str, periodic: bool, mirror: bool):
+        """The kernels' compile-time choices for these options and a scene's dimension, materials,
+        drive and boundaries (tishock.kernels.sph.KernelSwitches)."""
+        from tishock.kernels.sph import KernelSwitches
+
+        return KernelSwitches(dim=dim, eos_kinds=tuple(m.eos.kind for m in materials),
+                              strength=any(m.has_strength for m in materials), continuity=self.continuity,
+                              drive_mode=drive_mode, artificial_stress=self.artificial_stress > 0,
+                              spall=any(m.spall_GPa is not None for m in materials),
+                              reconstruction=self.reconstruction, piston_contact=self.piston_contact,
+                              periodic=periodic, mirror=mirror)
 
 
 @dataclass(frozen=True)
@@ -150,7 +163,6 @@ class Simulation:
                  options: SolverOptions = SolverOptions(), periodic_x_um: float | None = None,
                  mirror_x_um: tuple[float, float] | None = None, name: str = "simulation",
                  scene: SceneInfo | None = None):
-        runtime.restart_if_idle()  # the same scene finds its kernels in the cache (runtime docs)
         self.rt = runtime.current()
         self.name = name
         self.scene = scene  # what the runner needs to know of the scene (None: a bare simulation)
@@ -185,40 +197,46 @@ class Simulation:
         # unstressed and still (P = 0, U = 0 exactly); otherwise (Sod's tube) every particle runs.
         f = self.state.download(["P", "U", "drive"])
         free = f["drive"] < 0
-        self.skip_at_rest = bool(options.skip_at_rest and np.all(f["P"][free] == 0)
-                                 and np.all(f["U"][free] == 0))
+        self._skip_at_rest = bool(options.skip_at_rest and np.all(f["P"][free] == 0)
+                                  and np.all(f["U"][free] == 0))
 
     def _build_solver(self, p: ParticleSet, probe: np.ndarray) -> None:
-        """The Taichi particle state (uploaded from p), the solver with the materials' tables and
-        the drive, and its neighbour grid laid over the particles."""
-        from tishock.kernels.sph import ContactSPH, SolverConfig
-        from tishock.kernels.state import ParticleState
+        """A solver from the pool (tishock.kernels.pool) for the options' kernel switches, loaded
+        with the materials' tables and the drive, its particle state uploaded from p and its
+        neighbour grid laid over the particles."""
+        from tishock.kernels import pool
 
         drive, options = self.drive, self.options
-        self.config = SolverConfig(dim=self.dim, eos_kinds=tuple(m.eos.kind for m in self.materials),
-                                   strength=self.strength, h_factor=options.h_factor, cfl=options.cfl,
-                                   periodic_x=self.periodic_x, mirror_x=self.mirror_x,
-                                   continuity=options.continuity, drive_mode=drive.mode,
-                                   artificial_stress=options.artificial_stress,
-                                   spall=any(m.spall_GPa is not None for m in self.materials),
-                                   reconstruction=options.reconstruction,
-                                   piston_contact=options.piston_contact)
+        switches = options.kernel_switches(self.dim, self.materials, drive.mode, self.periodic_x is not None,
+                                           self.mirror_x is not None)
         eos_params = _pad_rows([m.eos.params() for m in self.materials])
         str_params = np.array([m.strength.params() if m.has_strength else (0.0, 0.0, 0.0, 0.0)
                                for m in self.materials])
         limits = np.array([m.tension_limits() for m in self.materials])  # P floor, c^2 floor, spall
-        self.state = ParticleState(self.n, self.dim, self.rt.real, self.strength, options.artificial_stress > 0,
-                                   self.config.spall, gradients=options.reconstruction == "second")
-        arrays = dict(x=p.x, U=p.U, rho=p.rho, e=p.e, mass=p.mass, mat=p.mat, drive=p.drive, kn=np.ones(self.n))
-        if self.strength:
-            arrays["S"] = np.zeros((self.n, self.state.n_S))
-        self.state.upload(arrays)
         D0 = float(np.max((p.mass / p.rho) ** (1.0 / self.dim)))
         cell0 = self._cell_size(D0)
         lo, hi = self._padded_bounds(p.x.min(axis=0), p.x.max(axis=0), cell0)
         capacity = int(np.prod(np.ceil((hi - lo) / cell0) + 1) * 1.5) + 16
-        self.solver = ContactSPH(self.state, self.config, eos_params, str_params, limits, drive.values,
-                                 drive.t0_ns, drive.dt_ns, probe, capacity)
+        self.solver = pool.take(switches, self.rt.real, self.n, capacity, drive.values.shape)
+        self._hand_back = weakref.finalize(self, pool.give_back, self.solver)
+        self.solver.load(self.n, options.h_factor, options.cfl, options.artificial_stress, self.periodic_x,
+                         self.mirror_x, eos_params, str_params, limits, drive.values, drive.t0_ns, drive.dt_ns, probe)
+        self.state = self.solver.s
+        arrays = dict(x=p.x, U=p.U, rho=p.rho, e=p.e, mass=p.mass, mat=p.mat, drive=p.drive, kn=np.ones(self.n))
+        zero = {k: np.zeros(self.n) for k in ("x_n", "U_n", "dU", "rho_n", "e_n", "de", "theta_dot", "P", "cl", "D",
+                                             "kn_next")}
+        zero.update(x_n=np.zeros_like(p.x), U_n=np.zeros_like(p.U), dU=np.zeros_like(p.U))
+        if self.strength:
+            zero.update(S=np.zeros((self.n, self.state.n_S)), S_n=np.zeros((self.n, self.state.n_S)),
+                        dS=np.zeros((self.n, self.state.n_S)), Zt=np.zeros(self.n))
+        if self.state.artificial_stress:
+            zero.update(kf=np.zeros(self.n), kf_next=np.zeros(self.n))
+        if self.state.spall:
+            zero.update(failed=np.zeros(self.n, dtype=np.int32))
+        if self.state.gradients:
+            zero.update(gU=np.zeros((self.n, self.dim, self.dim)),
+                        gsig=np.zeros((self.n, self.state.n_S, self.dim)))
+        self.state.upload({**zero, **arrays})
         self.grid = self.solver.grid
         self.grid.configure(lo, hi, cell0)
 
@@ -244,7 +262,13 @@ class Simulation:
             raise SimulationError(f"step {self.steps}, t = {self.t_ns:.6g} ns: {err}") from None
 
     # ---- the step ------------------------------------------------------------------------
-    skip_at_rest = False  # decided after the first evaluation (see __init__)
+    _skip_at_rest = False  # decided after the first evaluation (see __init__)
+
+    @property
+    def skip_at_rest(self) -> bool:
+        """Whether the rates of particles at rest are left out: the options' ``skip_at_rest``
+        where the scene starts unstressed and still (decided when the simulation is built)."""
+        return self._skip_at_rest
 
     def _evaluate(self, t_ns: float, skip_at_rest: bool = True) -> None:
         """Neighbour grid, EoS state (at time t), checks, and the rates at the current state."""
@@ -261,7 +285,7 @@ class Simulation:
             if status & sph.CELL_TOO_SMALL:
                 self._regrid()
                 continue
-            self.solver.rates_at(t_ns, skip_at_rest and self.skip_at_rest)
+            self.solver.rates_at(t_ns, skip_at_rest and self._skip_at_rest)
             return
         raise SimulationError(f"step {self.steps}: the neighbour grid could not be made to fit the particles")
 
@@ -401,8 +425,7 @@ class Simulation:
         if missing:
             raise ValueError(f"the checkpoint has no {', '.join(missing)}: it was written by another solver "
                              "configuration (or an older tishock)")
-        for name in self._checkpoint_fields():
-            getattr(self.state, name).from_numpy(np.asarray(ck[name]))
+        self.state.upload({name: ck[name] for name in self._checkpoint_fields()})
         self.state.kn_next.copy_from(self.state.kn)  # each stage takes the normalisation from *_next
         if self.state.artificial_stress:
             self.state.kf_next.copy_from(self.state.kf)
@@ -413,10 +436,10 @@ class Simulation:
         self.solver.measure_motion()  # the loop guard's energy floor is the restored motion's
 
     def close(self) -> None:
-        """Free the particle state's and the solver's fields now (else when the simulation is
-        collected)."""
-        self.state.destroy()
-        self.solver.destroy()
+        """Hand the solver (its fields and compiled kernels) back to the pool for the next
+        simulation (else done when this one is collected); the simulation is unusable after it."""
+        self._hand_back()
+        self.solver = self.state = self.grid = None
 
 
 def _pad_rows(rows) -> np.ndarray:

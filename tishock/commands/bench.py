@@ -50,12 +50,13 @@ def bench_case(n: int, precision: str, threads: int | None, arch: str = "cpu", s
     rows = max(int(round(n / WIDTH_CELLS)) - 10, 20)
     t0 = time.perf_counter()
     on = tension == "on"
-    scene = diamond.DiamondScene(spall=on, artificial_stress=diamond.DiamondScene().artificial_stress if on else 0.0)
+    scene = diamond.DiamondScene(spall=on, artificial_stress=diamond.SOLVER.artificial_stress if on else 0.0)
     chosen = {k: v for k, v in (("integrator", integrator), ("reconstruction", reconstruction)) if v is not None}
     scene = dataclasses.replace(scene, **chosen)
+    # every particle does the whole step (the wave has just entered the slab): nothing skipped
+    options = dataclasses.replace(scene.solver_options(), skip_at_rest=False)
     sim = piston.setup(scene.build_material(), u_p_kms=3.0, length_um=rows * D, D_um=D, dim=2, width_um=WIDTH_CELLS * D,
-                       options=scene.solver_options())
-    sim.skip_at_rest = False  # every particle does the whole step (the wave has just entered the slab)
+                       options=options)
     sim.step()
     compile_s = time.perf_counter() - t0
     sim.step()

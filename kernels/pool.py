@@ -1,0 +1,99 @@
+"""Solvers kept for reuse, so that a kernel is compiled once per process for each set of
+compile-time switches, not once per simulation.
+
+Taichi compiles a data-oriented object's kernels for that object (its fields are part of the
+compiled code), and its offline cache finds them again only where the fields got the same ids.
+A :class:`~tishock.kernels.sph.ContactSPH` holds every size as a value (particle and cell counts,
+the drive table's extent) and is built for capacities, so a solver handed back when its
+simulation ends (:func:`give_back`) serves the next simulation with the same switches and
+precision that fits in it (:func:`take`), with all its kernels compiled: two simulations live in
+one process side by side, each with its own solver, and a sweep worker or a test session that
+runs scene after scene compiles each kind of scene once.
+
+Capacities come in classes (:func:`capacity_class`), so that a slightly larger scene of the
+same kind still fits; the pool keeps at most :data:`MAX_FREE` solvers it does not lend out, and
+frees the least recently used beyond that.
+"""
+
+from __future__ import annotations
+
+import gc
+import math
+
+from . import fields
+
+#: solvers kept while no simulation uses them (the least recently used beyond are freed)
+MAX_FREE = 8
+#: the smallest particle capacity a solver is built for
+MIN_CAPACITY = 1024
+
+_free: list = []  # solvers handed back, least recently used first
+_generation = -1  # the Taichi start the pool's solvers belong to
+_built = 0  # solvers built since Taichi started (each one compiles its kernels)
+
+
+def capacity_class(n: int, smallest: int = 1) -> int:
+    """The capacity a solver for n items is built with: the next of smallest * 2^(k/2), k = 0, 1,
+    ... at or above n (at most 41 % above it, 19 % on average)."""
+    if n <= smallest:
+        return int(smallest)
+    k = math.ceil(2.0 * math.log2(n / smallest) - 1e-12)
+    return max(int(n), int(math.ceil(smallest * 2.0 ** (k / 2.0))))
+
+
+def _same_start() -> None:
+    """Forget the solvers of an earlier Taichi start (their fields went with it)."""
+    global _generation, _built
+    if _generation != fields.generation():
+        _free.clear()
+        _generation, _built = fields.generation(), 0
+
+
+def take(switches, real, n: int, grid_capacity: int, drive_shape: tuple[int, int]):
+    """A solver (tishock.kernels.sph.ContactSPH) for these switches and precision that holds n
+    particles, grid_capacity cells and a drive table of drive_shape: the smallest fitting one
+    handed back, else a new one (whose kernels compile as it first runs)."""
+    from .sph import ContactSPH
+
+    global _built
+    _same_start()
+    key = (switches, real, len(switches.eos_kinds))
+    drive_shape = (int(drive_shape[0]), max(int(drive_shape[1]), 2))
+    for attempt in range(2):
+        fitting = [s for s in _free if s.key == key and s.fits(n, grid_capacity, drive_shape)]
+        if fitting:
+            solver = min(fitting, key=lambda s: s.capacity)
+            _free.remove(solver)
+            return solver
+        if attempt == 0:
+            gc.collect()  # a simulation dropped in a reference cycle hands its solver back when collected
+    _built += 1
+    capacity = capacity_class(n, MIN_CAPACITY)
+    # cells are cheap (20 bytes): room for twice as many as particles, so that every scene of the
+    # capacity class fits (a lattice at h = 1.2 D puts 2.5^dim particles in a cell)
+    cells = capacity_class(max(grid_capacity, 2 * capacity), 256)
+    return ContactSPH(switches, real, capacity, cells, (capacity_class(drive_shape[0]), capacity_class(drive_shape[1], 2)))
+
+
+def give_back(solver) -> None:
+    """Keep a solver its simulation no longer uses for the next one (of an earlier Taichi start:
+    dropped)."""
+    _same_start()
+    if solver.fields.generation != fields.generation():
+        return
+    _free.append(solver)
+    while len(_free) > MAX_FREE:
+        _free.pop(0).destroy()
+
+
+def built() -> int:
+    """Solvers built since Taichi started: the number of times the solver's kernels were compiled
+    (or loaded from the offline cache)."""
+    _same_start()
+    return _built
+
+
+def free() -> int:
+    """Solvers kept for reuse now."""
+    _same_start()
+    return len(_free)
