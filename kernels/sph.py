@@ -184,6 +184,10 @@ EOS_FORMULAS = eos_formulas.FORMULAS
 #: strain rate) (module docstring)
 SHOCK_JUMP = 0.01
 
+#: the kinds of pair (:meth:`ContactSPH.pair_kind`): two sample particles, a sample particle and a
+#: piston particle (the driven face), two piston particles
+SAMPLE_PAIR, WALL_PAIR, PISTON_PAIR = 0, 1, 2
+
 #: the contact states: the two particles' own ("first" order) or extrapolated to the contact ("second")
 RECONSTRUCTIONS = ("first", "second")
 
@@ -241,6 +245,9 @@ class ContactSPH:
         self.periodic, self.mirror = config.periodic, config.mirror
         self.axis = config.dim - 1  # the shock (piston) direction: x in 1D, y in 2D
         self.traction_drive = config.drive_mode == "pressure"
+        # the free-slip face's own contact (a pressure drive's wall already carries no shear)
+        self.slip_face = (config.piston_contact == "slip" and self.dim == 2 and config.strength
+                          and not self.traction_drive)
         self.s = ParticleState(capacity, config.dim, real, config.strength, config.artificial_stress, config.spall,
                                gradients=self.second)
         self.capacity = self.s.capacity
@@ -730,146 +737,225 @@ class ContactSPH:
         """The contributions of neighbour j (separation d = x_j - x_i; ``nb``: its velocity and
         stress, its own or its mirror image's, :meth:`image_state`) to particle i's sums B,
         tr(B f^n) (the artificial stress's share of the normalisation), L, dU and de; ``own``:
-        particle i's :meth:`own_state`."""
-        Uj, sig_j = nb.U, nb.sig
-        Ui, Di, Zi, Zti = own.U, own.D, own.Z, own.Zt
-        sig_i, R_i, wall_i, ni = own.sig, own.R, own.wall, own.n
+        particle i's :meth:`own_state`. The pair's weight (:meth:`pair_weight`), its kind
+        (:meth:`pair_kind`), the contact state of that kind (:meth:`contact_of_kind`), the limits
+        on its traction (:meth:`traction_limited`), the artificial stress
+        (:meth:`artificial_traction`), then what the pair exchanges (:meth:`pair_exchange`)."""
         dB = ti.Matrix.zero(self.real, self.dim, self.dim)
         dF = ti.cast(0.0, self.real)
         dL = ti.Matrix.zero(self.real, self.dim, self.dim)
         dU = ti.Vector.zero(self.real, self.dim)
         de = ti.cast(0.0, self.real)
-        slip = False
-        r = d.norm()
-        h = self.half_h_factor[None] * (Di + self.s.D[j])
-        if r < smoothing.SUPPORT * h and r > 0.0:
-            e = d / r
-            w = self.s.mass[j] / self.s.rho[j] * smoothing.cubic_spline_dwdr_abs(r, h, self.dim)
+        inside, r, h, e, w = self.pair_weight(own, j, d)
+        if inside:
             dB = (w * r) * e.outer_product(e)
-            Zj = self.s.rho[j] * self.s.cl[j]
-            wall_j = ti.cast(self.s.drive[j] >= 0, self.real)
-            s_wall = ti.cast(0.0, self.real)
-            if ti.static(self.traction_drive):
-                s_wall = -self.drive_col_P[ti.max(self.s.drive[i], self.s.drive[j], 0)]
-            # the two sides' normal velocity and traction at the contact (and below, tangential):
-            # the particles' own, or extrapolated to the contact (second order, not at a piston)
-            un_i, un_j = Ui.dot(e), Uj.dot(e)
-            sn_i, sn_j = e.dot(sig_i @ e), e.dot(sig_j @ e)
-            dU_i = ti.Vector.zero(self.real, self.dim)
-            dsig_i = ti.Matrix.zero(self.real, self.dim, self.dim)
-            piston_pair = wall_i + wall_j > 0.5  # (the wall variants of the contact state only there)
-            second = False
-            if ti.static(self.second):
-                # first order at a piston and across a shock: a pair closing faster than SHOCK_JUMP of
-                # the longitudinal speed (module docstring)
-                closing = un_i - un_j
-                second = not piston_pair and closing < SHOCK_JUMP * 0.5 * (self.s.cl[i] + self.s.cl[j])
-                if second:
-                    dU_i = own.gU @ d
-                    dsig_i = self.stress_matrix(own.gsig @ d)
-                    sn_i, sn_j = riemann.characteristic_states(un_i, un_j, sn_i, sn_j, Zi, Zj, e.dot(dU_i), e.dot(nb.dU),
-                                                               e.dot(dsig_i @ e), e.dot(nb.dsig @ e))
-            un, sn = riemann.contact_state(un_i, un_j, sn_i, sn_j, Zi, Zj)
-            if piston_pair:
-                un, sn = riemann.contact_state_wall(un_i, un_j, sn_i, sn_j, Zi, Zj, wall_i, wall_j, self.traction_drive,
-                                                    s_wall)
-            # a free-slip face (piston_contact "slip"): the contact with the sample particle's
-            # mirror image in the face, normal and tangential (below); a pressure drive's wall
-            # already carries its traction and no shear
-            slip_wall = False
-            ut_w, st_w = ti.cast(0.0, self.real), ti.cast(0.0, self.real)
-            if ti.static(self.cfg.piston_contact == "slip" and self.dim == 2 and self.cfg.strength
-                         and not self.traction_drive):
-                slip_wall = wall_i + wall_j > 0.5 and wall_i + wall_j < 1.5
-                if slip_wall:
-                    un, sn, ut_w, st_w = self.slip_wall_contact(e, Ui, Uj, sig_i, sig_j, Zi, Zj, Zti, self.s.Zt[j], wall_i)
-            # a contact cannot pull harder than the weaker side's pressure floor allows
-            # (cavitation, spall; no floor for materials without one)
-            sn = ti.min(sn, -ti.max(self.mat_pmin[self.s.mat[i]], self.mat_pmin[self.s.mat[j]]))
-            # a contact of a failed particle that would pull has opened: no traction, no volume
-            # change and no work across it, while it stays in the normalisation B (so the volume
-            # change of the closed contacts is not scaled up to complete the missing ones, and
-            # matches their work); the flags are read only for a contact in tension
-            opened = False
-            if ti.static(self.cfg.spall):
-                if sn > 0.0:
-                    opened = self.s.failed[i] + self.s.failed[j] > 0
-                    if opened:
-                        sn = 0.0
+            kind = self.pair_kind(own.wall, j)
+            un, sn, ut, st, second = self.contact_of_kind(kind, i, j, d, e, nb, own)
+            sn, opened = self.traction_limited(i, j, sn)
+            slip = self.slips(own, j)
             U_star = un * e
             T_star = sn * e
             if ti.static(self.dim == 2):
                 tv = ti.Vector([-e[1], e[0]])
-                ut_i = Ui.dot(tv)
-                ut_j = Uj.dot(tv)
-                ut = 0.5 * (ut_i + ut_j)
-                st = ti.cast(0.0, self.real)
-                if ti.static(self.cfg.strength):
-                    Ztj = self.s.Zt[j]
-                    slip = Zti * Ztj == 0.0
-                    if Zti + Ztj > 0.0:
-                        st_i, st_j = tv.dot(sig_i @ e), tv.dot(sig_j @ e)
-                        if ti.static(self.second):
-                            if second:
-                                st_i, st_j = riemann.characteristic_states(ut_i, ut_j, st_i, st_j, Zti, Ztj, tv.dot(dU_i),
-                                                                           tv.dot(nb.dU), tv.dot(dsig_i @ e),
-                                                                           tv.dot(nb.dsig @ e))
-                        ut, st = riemann.contact_state(ut_i, ut_j, st_i, st_j, Zti, Ztj)
-                        if piston_pair:
-                            ut, st = riemann.contact_state_wall(ut_i, ut_j, st_i, st_j, Zti, Ztj,
-                                                                wall_i, wall_j, self.traction_drive, 0.0, False)
-                    if slip_wall:
-                        ut, st = ut_w, st_w
                 U_star += ut * tv
                 T_star += st * tv
             if ti.static(self.cfg.artificial_stress):
-                # the artificial stress (module tension): (f^n - kf_ij) (R_i + R_j)/2 . e, where
-                # either side is in tension, not across a piston contact or an opened one
-                f = smoothing.cubic_spline_shape(r / h) / self.f_ref[None]
-                fn = tension.artificial_stress_weight(f)
-                dF = w * r * fn
-                R_sum = R_i + self.artificial_stress(sig_j)
-                if R_sum.norm_sqr() > 0.0 and wall_i + wall_j < 0.5 and not opened:
-                    T_art = (0.5 * (fn - 0.5 * (self.s.kf[i] + self.s.kf[j]))) * (R_sum @ e)
-                    if slip:  # (no shear traction across a slipping contact: its work would not be booked)
-                        T_art = T_art.dot(e) * e
-                    T_star += T_art
-            # the velocity of the pair's volume change and work: the contact velocity, or the pair
-            # average (at a piston wall the contact's: the wall's own, or the free face's)
-            U_pair = U_star
-            if ti.static(self.cfg.continuity == "average"):
-                if wall_i + wall_j < 0.5:
-                    U_pair = 0.5 * (Ui + Uj)
-            dUr = U_pair - Ui
-            if ti.static(self.dim == 2 and self.cfg.strength):
-                # a side without shear modulus (a fluid, a failed particle) carries no shear
-                # traction: the contact slips, so its tangential motion strains neither side
-                # (a solid's deviator would otherwise grow from it with no work booked)
-                if slip:
-                    dUr = dUr.dot(e) * e
-            dL = w * dUr.outer_product(e)
-            # two piston particles exchange nothing (the layer is rigid and prescribed; neighbouring
-            # columns that move at different velocities would otherwise shear each other and book
-            # that as piston work)
-            wc = w * 2.0 / (ni + self.clamped_norm(j)) * ti.select(wall_i + wall_j > 1.5, 0.0, 1.0)
-            dU = wc * T_star
-            # the work: the pair-average velocity's even split T*.dUr, with its heat exchange
-            # X = (sigma_j - sigma_i) e / 2 . dUr capped where it would leave a side of a dissipating
-            # pair below zero heat; a pair with second-order contact states keeps the even split
-            # (module docstring)
-            work = T_star.dot(dUr)
-            if ti.static(self.cfg.continuity == "average"):
-                if wall_i + wall_j < 0.5 and not second:
-                    own_work, nb_work = (sig_i @ e).dot(dUr), (sig_j @ e).dot(dUr)
-                    exch = 0.5 * (nb_work - own_work)
-                    kept = riemann.heat_exchange_kept(2.0 * work - own_work - nb_work, exch)
-                    work += kept - exch
-            de = wc * work
+                dF_art, T_art = self.artificial_traction(i, j, kind, r, h, w, e, own.R, nb.sig, opened, slip)
+                dF = dF_art
+                T_star += T_art
+            dL, dU, de = self.pair_exchange(kind, j, w, e, own, nb.U, nb.sig, U_star, T_star, slip, second)
             if opened:  # an open crack: no traction, no volume change, no work across it
                 dL = ti.Matrix.zero(self.real, self.dim, self.dim)
                 dU = ti.Vector.zero(self.real, self.dim)
                 de = 0.0
         return dB, dF, dL, dU, de
+
+    @ti.func
+    def pair_weight(self, own, j, d):
+        """(inside, r, h_ij, e, w) of the pair: inside the support (0 < r < SUPPORT h_ij, h_ij =
+        h_factor (D_i + D_j)/2), e = d/r, w = V_j |W'(r, h_ij)| (zero outside)."""
+        e = ti.Vector.zero(self.real, self.dim)
+        w = ti.cast(0.0, self.real)
+        r = d.norm()
+        h = self.half_h_factor[None] * (own.D + self.s.D[j])
+        inside = r < smoothing.SUPPORT * h and r > 0.0
+        if inside:
+            e = d / r
+            w = self.s.mass[j] / self.s.rho[j] * smoothing.cubic_spline_dwdr_abs(r, h, self.dim)
+        return inside, r, h, e, w
+
+    @ti.func
+    def pair_kind(self, wall_i, j):
+        """SAMPLE_PAIR (two sample particles), WALL_PAIR (a sample particle and a piston particle)
+        or PISTON_PAIR (two piston particles), from i's wall flag and j's drive column."""
+        return ti.cast(wall_i, ti.i32) + ti.cast(self.s.drive[j] >= 0, ti.i32)
+
+    @ti.func
+    def contact_of_kind(self, kind, i, j, d, e, nb, own):
+        """(u_n*, s_n*, u_t*, s_t*, second) on the pair's contact (tangential: 2D), by its kind:
+        the acoustic Riemann problem between two sample particles (:meth:`sample_contact`), the
+        face of a free-slip piston (:meth:`slip_wall_contact`), or a rigid wall that holds the face
+        (:meth:`stick_wall_contact`, and between two piston particles). ``second``: the states
+        were extrapolated to the contact (second order)."""
+        un, sn = ti.cast(0.0, self.real), ti.cast(0.0, self.real)
+        ut, st = ti.cast(0.0, self.real), ti.cast(0.0, self.real)
+        second = False
+        if kind == SAMPLE_PAIR:
+            un, sn, ut, st, second = self.sample_contact(i, j, d, e, nb, own)
+        else:
+            if ti.static(self.slip_face):
+                if kind == WALL_PAIR:
+                    un, sn, ut, st = self.slip_wall_contact(e, own.U, nb.U, own.sig, nb.sig, own.Z,
+                                                            self.s.rho[j] * self.s.cl[j], own.Zt, self.s.Zt[j], own.wall)
+                else:
+                    un, sn, ut, st = self.stick_wall_contact(i, j, e, nb, own)
+            else:
+                un, sn, ut, st = self.stick_wall_contact(i, j, e, nb, own)
+        return un, sn, ut, st, second
+
+    @ti.func
+    def sample_contact(self, i, j, d, e, nb, own):
+        """(u_n*, s_n*, u_t*, s_t*, second) between two sample particles: ``riemann.contact_state``
+        on the normal and (2D, with strength, where a side has shear impedance) the tangential
+        problem, from the particles' own states or, in second order where the pair is no
+        captured shock (it closes slower than SHOCK_JUMP of the longitudinal speed), from their
+        characteristic states extrapolated to the contact (``riemann.characteristic_states``).
+        Without shear impedance the tangential velocity is the pair average and the shear 0."""
+        Zj = self.s.rho[j] * self.s.cl[j]
+        un_i, un_j = own.U.dot(e), nb.U.dot(e)
+        sn_i, sn_j = e.dot(own.sig @ e), e.dot(nb.sig @ e)
+        dU_i = ti.Vector.zero(self.real, self.dim)
+        dsig_i = ti.Matrix.zero(self.real, self.dim, self.dim)
+        second = False
+        if ti.static(self.second):
+            closing = un_i - un_j
+            second = closing < SHOCK_JUMP * 0.5 * (self.s.cl[i] + self.s.cl[j])
+            if second:
+                dU_i = own.gU @ d
+                dsig_i = self.stress_matrix(own.gsig @ d)
+                sn_i, sn_j = riemann.characteristic_states(un_i, un_j, sn_i, sn_j, own.Z, Zj, e.dot(dU_i), e.dot(nb.dU),
+                                                           e.dot(dsig_i @ e), e.dot(nb.dsig @ e))
+        un, sn = riemann.contact_state(un_i, un_j, sn_i, sn_j, own.Z, Zj)
+        ut, st = ti.cast(0.0, self.real), ti.cast(0.0, self.real)
+        if ti.static(self.dim == 2):
+            tv = ti.Vector([-e[1], e[0]])
+            ut_i, ut_j = own.U.dot(tv), nb.U.dot(tv)
+            ut = 0.5 * (ut_i + ut_j)
+            if ti.static(self.cfg.strength):
+                Ztj = self.s.Zt[j]
+                if own.Zt + Ztj > 0.0:
+                    st_i, st_j = tv.dot(own.sig @ e), tv.dot(nb.sig @ e)
+                    if ti.static(self.second):
+                        if second:
+                            st_i, st_j = riemann.characteristic_states(ut_i, ut_j, st_i, st_j, own.Zt, Ztj, tv.dot(dU_i),
+                                                                       tv.dot(nb.dU), tv.dot(dsig_i @ e),
+                                                                       tv.dot(nb.dsig @ e))
+                    ut, st = riemann.contact_state(ut_i, ut_j, st_i, st_j, own.Zt, Ztj)
+        return un, sn, ut, st, second
+
+    @ti.func
+    def stick_wall_contact(self, i, j, e, nb, own):
+        """(u_n*, s_n*, u_t*, s_t*) of a contact with a piston particle that holds the face
+        (``riemann.contact_state_wall``: infinite impedance on the wall's side; a pressure drive's
+        wall imposes its traction, -P_drive of the column): the wall imposes its velocity, normal
+        and tangential, and lets go where it would pull. Two piston particles get the ordinary
+        contact state (they exchange nothing: :meth:`pair_exchange`)."""
+        wall_j = ti.cast(self.s.drive[j] >= 0, self.real)
+        Zj = self.s.rho[j] * self.s.cl[j]
+        s_wall = ti.cast(0.0, self.real)
+        if ti.static(self.traction_drive):
+            s_wall = -self.drive_col_P[ti.max(self.s.drive[i], self.s.drive[j], 0)]
+        un, sn = riemann.contact_state_wall(own.U.dot(e), nb.U.dot(e), e.dot(own.sig @ e), e.dot(nb.sig @ e), own.Z, Zj,
+                                            own.wall, wall_j, self.traction_drive, s_wall)
+        ut, st = ti.cast(0.0, self.real), ti.cast(0.0, self.real)
+        if ti.static(self.dim == 2):
+            tv = ti.Vector([-e[1], e[0]])
+            ut_i, ut_j = own.U.dot(tv), nb.U.dot(tv)
+            ut = 0.5 * (ut_i + ut_j)
+            if ti.static(self.cfg.strength):
+                Ztj = self.s.Zt[j]
+                if own.Zt + Ztj > 0.0:
+                    ut, st = riemann.contact_state_wall(ut_i, ut_j, tv.dot(own.sig @ e), tv.dot(nb.sig @ e), own.Zt, Ztj,
+                                                        own.wall, wall_j, self.traction_drive, 0.0, False)
+        return un, sn, ut, st
+
+    @ti.func
+    def traction_limited(self, i, j, sn):
+        """(s_n*, opened): the normal traction no more tensile than the weaker side's pressure
+        floor allows (cavitation, spall; no floor for materials without one), and, with spall, a
+        contact of a failed particle that would pull opened (no traction; :meth:`pair_terms`
+        then takes out its volume change and work, while it stays in the normalisation B, so the
+        volume change of the closed contacts is not scaled up to complete the missing ones). The
+        failure flags are read only for a contact in tension."""
+        sn = ti.min(sn, -ti.max(self.mat_pmin[self.s.mat[i]], self.mat_pmin[self.s.mat[j]]))
+        opened = False
+        if ti.static(self.cfg.spall):
+            if sn > 0.0:
+                opened = self.s.failed[i] + self.s.failed[j] > 0
+                if opened:
+                    sn = 0.0
+        return sn, opened
+
+    @ti.func
+    def slips(self, own, j):
+        """Whether the contact slips: a side without shear modulus (a fluid, a failed particle)
+        carries no shear traction, so the contact's tangential motion strains neither side (2D
+        with strength; a solid's deviator would otherwise grow from it with no work booked)."""
+        slip = False
+        if ti.static(self.dim == 2 and self.cfg.strength):
+            slip = own.Zt * self.s.Zt[j] == 0.0
+        return slip
+
+    @ti.func
+    def artificial_traction(self, i, j, kind, r, h, w, e, R_i, sig_j, opened, slip):
+        """(dF, T_art): the pair's share of tr(B f^n), w r f^n with f = w(r/h)/w(1/h_factor), and the
+        artificial stress's traction (module tension) (f^n - kf_ij) (R_i + R_j)/2 . e, where either
+        side is in tension, between sample particles on a closed contact (normal only across a
+        slipping contact, whose shear work would not be booked)."""
+        T_art = ti.Vector.zero(self.real, self.dim)
+        f = smoothing.cubic_spline_shape(r / h) / self.f_ref[None]
+        fn = tension.artificial_stress_weight(f)
+        R_sum = R_i + self.artificial_stress(sig_j)
+        if R_sum.norm_sqr() > 0.0 and kind == SAMPLE_PAIR and not opened:
+            T_art = (0.5 * (fn - 0.5 * (self.s.kf[i] + self.s.kf[j]))) * (R_sum @ e)
+            if slip:
+                T_art = T_art.dot(e) * e
+        return w * r * fn, T_art
+
+    @ti.func
+    def pair_exchange(self, kind, j, w, e, own, Uj, sig_j, U_star, T_star, slip, second):
+        """(dL, dU, de) of the pair: the velocity of its volume change and work (the contact
+        velocity U*, or with continuity "average" the pair average (U_i + U_j)/2 between sample
+        particles; at a wall the contact's own: the wall's, or the free face's where it lets go),
+        tangential part dropped where the contact slips; the weights of dU and de divided by the
+        pair's normalisation (n_i + n_j)/2; two piston particles exchange nothing (the layer is
+        rigid and prescribed: neighbouring columns at different velocities would otherwise shear
+        each other and book it as piston work); the work split by :meth:`pair_work`."""
+        U_pair = U_star
+        if ti.static(self.cfg.continuity == "average"):
+            if kind == SAMPLE_PAIR:
+                U_pair = 0.5 * (own.U + Uj)
+        dUr = U_pair - own.U
+        if slip:
+            dUr = dUr.dot(e) * e
+        dL = w * dUr.outer_product(e)
+        wc = w * 2.0 / (own.n + self.clamped_norm(j)) * ti.select(kind == PISTON_PAIR, 0.0, 1.0)
+        return dL, wc * T_star, wc * self.pair_work(kind, T_star, dUr, e, own.sig, sig_j, second)
+
+    @ti.func
+    def pair_work(self, kind, T_star, dUr, e, sig_i, sig_j, second):
+        """Side i's share of the pair's work: T*.dUr; with the pair-average velocity, between sample
+        particles with first-order states, the heat exchange X = (sigma_j - sigma_i) e/2 . dUr
+        capped where it would leave a side of a dissipating pair below zero heat
+        (``riemann.heat_exchange_kept``; module docstring)."""
+        work = T_star.dot(dUr)
+        if ti.static(self.cfg.continuity == "average"):
+            if kind == SAMPLE_PAIR and not second:
+                own_work, nb_work = (sig_i @ e).dot(dUr), (sig_j @ e).dot(dUr)
+                exch = 0.5 * (nb_work - own_work)
+                kept = riemann.heat_exchange_kept(2.0 * work - own_work - nb_work, exch)
+                work += kept - exch
+        return work
 
     @ti.func
     def face_symmetric(self, sig):
