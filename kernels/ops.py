@@ -5,55 +5,63 @@ kernel, yield scaling) are written once, as plain arithmetic over these function
 from host code (numpy arrays or floats: Hugoniot solvers, fits, tests) and from Taichi kernels,
 where Taichi traces them at compile time. Branches are written with :func:`where`, never with a
 Python ``if`` on a value, so the same text is valid in both worlds.
+
+This module does not import Taichi: a value can be a Taichi expression only once Taichi was
+imported (by the kernels, when a program starts it), so host code that uses the formulas (the
+command line's help, the EoS fits, the exact solutions) runs without loading it.
 """
 
 from __future__ import annotations
 
+import sys
 import warnings
 
 import numpy as np
-import taichi as ti
 
 # Taichi warns when a kernel calls a plain Python function; here that is the design (the function
 # is traced with Taichi expressions), so the warning says nothing useful.
 warnings.filterwarnings("ignore", message=r".*Calling non-taichi function", category=SyntaxWarning)
 
-_Expr = ti.lang.expr.Expr
+
+def _taichi():
+    """The Taichi module if it was imported, else None."""
+    return sys.modules.get("taichi")
 
 
 def _is_ti(*xs) -> bool:
-    return any(isinstance(x, _Expr) for x in xs)
+    ti = _taichi()
+    return ti is not None and any(isinstance(x, ti.lang.expr.Expr) for x in xs)
 
 
 def where(cond, a, b):
     """cond ? a : b, elementwise (both sides are evaluated)."""
     if _is_ti(cond, a, b):
-        return ti.select(cond, a, b)
+        return _taichi().select(cond, a, b)
     return np.where(cond, a, b)
 
 
 def sqrt(x):
-    return ti.sqrt(x) if _is_ti(x) else np.sqrt(x)
+    return _taichi().sqrt(x) if _is_ti(x) else np.sqrt(x)
 
 
 def exp(x):
-    return ti.exp(x) if _is_ti(x) else np.exp(x)
+    return _taichi().exp(x) if _is_ti(x) else np.exp(x)
 
 
 def log(x):
-    return ti.log(x) if _is_ti(x) else np.log(x)
+    return _taichi().log(x) if _is_ti(x) else np.log(x)
 
 
 def absolute(x):
-    return ti.abs(x) if _is_ti(x) else np.abs(x)
+    return _taichi().abs(x) if _is_ti(x) else np.abs(x)
 
 
 def maximum(a, b):
-    return ti.max(a, b) if _is_ti(a, b) else np.maximum(a, b)
+    return _taichi().max(a, b) if _is_ti(a, b) else np.maximum(a, b)
 
 
 def minimum(a, b):
-    return ti.min(a, b) if _is_ti(a, b) else np.minimum(a, b)
+    return _taichi().min(a, b) if _is_ti(a, b) else np.minimum(a, b)
 
 
 def local(x):
@@ -69,4 +77,4 @@ def local(x):
     """
     if isinstance(x, tuple):
         return tuple(local(v) for v in x)
-    return ti.lang.impl.expr_init(x) if _is_ti(x) else x
+    return _taichi().lang.impl.expr_init(x) if _is_ti(x) else x

@@ -286,6 +286,7 @@ def scene_info(scene: DiamondScene, table, spot_x_um: float | None, rear_face_um
     """What the runner needs of a diamond scene."""
     return SceneInfo(t_end_ns=scene.t_end_ns, output_times_ns=scene.output_times_ns, sample_ns=SAMPLE_NS,
                      D_um=scene.D_um, axis_length_um=scene.length_um if scene.dim == 1 else scene.depth_um,
+                     sample_material=0,
                      spot_x_um=spot_x_um, gauges_um=scene.gauges_um, lagrangian_gauges_um=scene.lagrangian_gauges_um,
                      intensity_W_cm2=scene.intensity_W_cm2, drive_starts_ns=drive_starts_ns(scene, table),
                      rear_face_um=rear_face_um, options=scene)

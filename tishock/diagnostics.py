@@ -23,8 +23,10 @@ class Profile:
     sigma_yy_GPa: np.ndarray  # normal stress along the axis (tension positive): -P + S_yy
 
 
-def axis_profile(fields: dict, x_window_um: tuple[float, float] | None = None) -> Profile:
-    """The profile along the shock axis (x in 1D, y in 2D) of the free (non-piston) particles.
+def axis_profile(fields: dict, x_window_um: tuple[float, float] | None = None,
+                 material: int | None = None) -> Profile:
+    """The profile along the shock axis (x in 1D, y in 2D) of the free (non-piston) particles,
+    those of one material (an index) if given.
 
     In 2D, x_window_um keeps only particles with x in that window (e.g. around the spot axis);
     all particles otherwise.
@@ -33,6 +35,8 @@ def axis_profile(fields: dict, x_window_um: tuple[float, float] | None = None) -
     dim = x.shape[1]
     axis = dim - 1
     keep = fields["drive"] < 0
+    if material is not None:
+        keep &= fields["mat"] == material
     if dim == 2 and x_window_um is not None:
         keep &= (x[:, 0] >= x_window_um[0]) & (x[:, 0] <= x_window_um[1])
     y = x[keep, axis]

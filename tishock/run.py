@@ -34,15 +34,15 @@ def hel_velocity_kms(material) -> float:
 
 
 def axis_profile(sim, fields: dict | None = None) -> dg.Profile:
-    """The profile along the shock axis: the whole column in 1D, the strip around the spot
+    """The profile along the shock axis of the scene's sample material: the whole column in 1D, the strip around the spot
     centre (x = spot_x_um +- AXIS_STRIP_UM/2, at least one particle column; on the half slab the
     half of it inside the domain) in 2D."""
     f = sim.fields() if fields is None else fields
     if sim.dim == 1:
-        return dg.axis_profile(f)
+        return dg.axis_profile(f, material=sim.scene.sample_material)
     xc = sim.scene.spot_x_um
     half = _axis_strip_half_um(sim)
-    return dg.axis_profile(f, (xc - half, xc + half))
+    return dg.axis_profile(f, (xc - half, xc + half), material=sim.scene.sample_material)
 
 
 def _axis_strip_half_um(sim) -> float:
@@ -203,7 +203,7 @@ class SceneRun:
                              "scene module's setup)")
         self.sim, self.out, self.log = sim, Path(out), log
         self.scene = sim.scene
-        mat = sim.materials[0]
+        mat = sim.sample
         self.u_hel = hel_velocity_kms(mat)
         hel = exact.yielding_hel_state(mat)
         self.rho_hel = None if hel is None else float(hel.rho_gcc)
@@ -344,10 +344,10 @@ class SceneRun:
         summary["books"] = books_summary(self.books0, sim.energy_books(), self.energy_scale)
         if self.free_surface is not None:
             fs = np.array(self.free_surface.rows, dtype=np.float64).reshape(-1, 2)
-            summary["free_surface"] = dg.free_surface_summary(fs[:, 0], fs[:, 1], sim.materials[0], self.u_hel,
+            summary["free_surface"] = dg.free_surface_summary(fs[:, 0], fs[:, 1], sim.sample, self.u_hel,
                                                               summary["speeds"]["elastic_kms"])
         if sim.state.spall:
-            summary["spall"] = spall_summary(self.failed_rows, sim.fields(), sim.materials[0], sim.dim - 1)
+            summary["spall"] = spall_summary(self.failed_rows, sim.fields(), sim.sample, sim.dim - 1)
         io.write_json_atomic(self.out / "summary.json", summary)
         rt = current()
         io.write_manifest(self.out, arch=rt.arch, precision=rt.precision, threads=rt.threads, particles=sim.n,
@@ -437,8 +437,8 @@ def summarize(scene, sim, t, y_el, y_pl, states) -> dict:
         "note": note,
         "scene": sim.name, "dim": sim.dim, "reconstruction": sim.options.reconstruction,
         "intensity_W_cm2": scene.intensity_W_cm2, "D_um": scene.D_um,
-        "Y_GPa": sim.materials[0].strength.Y_GPa if sim.materials[0].has_strength else 0.0,
-        "eos": sim.materials[0].eos.kind, "material": sim.materials[0].name, "t_end_ns": sim.t_ns,
+        "Y_GPa": sim.sample.strength.Y_GPa if sim.sample.has_strength else 0.0,
+        "eos": sim.sample.eos.kind, "material": sim.sample.name, "t_end_ns": sim.t_ns,
         "speeds": {"elastic_kms": elastic_speed,
                    "plastic_kms": [[float(w["t_ns"]), w["plastic"]["V_kms"]] for w in waves
                                    if w["plastic"] is not None and w["plastic"]["V_kms"] is not None]},

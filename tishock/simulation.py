@@ -17,6 +17,8 @@ import numpy as np
 
 from tishock import runtime
 from tishock.checks import check_choice
+from tishock.kernels import grid as grid_mod
+from tishock.kernels import pool, sph
 from tishock.materials import Material
 from tishock.particles import ParticleSet
 
@@ -58,17 +60,13 @@ class SolverOptions:
             raise ValueError(f"h_factor={self.h_factor!r} is not allowed; it must lie in [0.8, 2.5]")
         if not (0.0 <= self.artificial_stress <= 1.0):
             raise ValueError(f"artificial_stress={self.artificial_stress!r} is not allowed; it must lie in [0, 1]")
-        from tishock.kernels import sph
-
         check_choice("reconstruction", self.reconstruction, sph.RECONSTRUCTIONS)
         check_choice("piston_contact", self.piston_contact, sph.PISTON_CONTACTS)
 
     def kernel_switches(self, dim: int, materials: list[Material], drive_mode: str, periodic: bool, mirror: bool):
         """The kernels' compile-time choices for these options and a scene's dimension, materials,
         drive and boundaries (tishock.kernels.sph.KernelSwitches)."""
-        from tishock.kernels.sph import KernelSwitches
-
-        return KernelSwitches(dim=dim, eos_kinds=tuple(m.eos.kind for m in materials),
+        return sph.KernelSwitches(dim=dim, eos_kinds=tuple(m.eos.kind for m in materials),
                               strength=any(m.has_strength for m in materials), continuity=self.continuity,
                               drive_mode=drive_mode, artificial_stress=self.artificial_stress > 0,
                               spall=any(m.spall_GPa is not None for m in materials),
@@ -123,7 +121,9 @@ class SceneInfo:
 
     The runner reads this and nothing of the scene's module: the end time, the output times
     (frames and wave states), the sampling of the fronts, the particle size, the shock axis's
-    extent, where the spot axis is, the gauges, and the scene's own description (``options``: a
+    extent, the material its diagnostics read (the wave table, the fronts, the free surface, the
+    spall and the HEL are those of the particles of ``sample_material``, an index into the
+    simulation's materials), where the spot axis is, the gauges, and the scene's own description (``options``: a
     dataclass of plain values, written as the run's scene.toml, from which the scene can be set up
     again).
     """
@@ -133,6 +133,7 @@ class SceneInfo:
     sample_ns: float  # the fronts are sampled every sample_ns; the output times lie on that grid
     D_um: float
     axis_length_um: float  # the sample's extent along the shock axis (the x-t diagram's range)
+    sample_material: int  # the material (index) the diagnostics read
     spot_x_um: float | None = None  # 2D: x of the spot axis (the half slab's symmetry plane); None in 1D
     gauges_um: tuple[float, ...] = ()  # fixed gauges on the spot axis (y, um)
     lagrangian_gauges_um: tuple[float, ...] = ()  # gauges riding the particles that start at these y
@@ -182,6 +183,9 @@ class Simulation:
                 and self.drive.probe is None):
             raise ValueError("piston_contact='slip' needs PistonDrive.probe: per column, the sample particle at the "
                              "driven face, which the column follows across the axis")
+        if scene is not None and not 0 <= scene.sample_material < len(self.materials):
+            raise ValueError(f"SceneInfo.sample_material={scene.sample_material!r} is not allowed; it must index one "
+                             f"of the {len(self.materials)} materials")
         self.strength = any(m.has_strength for m in self.materials)
         self._build_solver(p, probe)
         self.t_ns = 0.0
@@ -204,8 +208,6 @@ class Simulation:
         """A solver from the pool (tishock.kernels.pool) for the options' kernel switches, loaded
         with the materials' tables and the drive, its particle state uploaded from p and its
         neighbour grid laid over the particles."""
-        from tishock.kernels import pool
-
         drive, options = self.drive, self.options
         switches = options.kernel_switches(self.dim, self.materials, drive.mode, self.periodic_x is not None,
                                            self.mirror_x is not None)
@@ -265,6 +267,13 @@ class Simulation:
     _skip_at_rest = False  # decided after the first evaluation (see __init__)
 
     @property
+    def sample(self) -> Material:
+        """The material the scene's diagnostics read (SceneInfo.sample_material)."""
+        if self.scene is None:
+            raise ValueError(f"{self.name}: a bare simulation declares no sample material (it has no SceneInfo)")
+        return self.materials[self.scene.sample_material]
+
+    @property
     def skip_at_rest(self) -> bool:
         """Whether the rates of particles at rest are left out: the options' ``skip_at_rest``
         where the scene starts unstressed and still (decided when the simulation is built)."""
@@ -272,9 +281,6 @@ class Simulation:
 
     def _evaluate(self, t_ns: float, skip_at_rest: bool = True) -> None:
         """Neighbour grid, EoS state (at time t), checks, and the rates at the current state."""
-        from tishock.kernels import grid as grid_mod
-        from tishock.kernels import sph
-
         for _ in range(3):
             if self.grid.build(self.state.x) & grid_mod.OUT_OF_GRID:
                 self._regrid()
@@ -291,8 +297,6 @@ class Simulation:
 
     def _bad_state_message(self, i: int) -> str:
         """What is wrong with particle i (the loop guard's message): which quantity, its value."""
-        from tishock.kernels import sph
-
         names = ["x", "U", "rho", "e", "P"] + (["S"] if self.strength else [])
         f = {k: np.asarray(v[i], dtype=np.float64) for k, v in self.state.download(names).items()}
         if not np.all(np.isfinite(f["x"])):
@@ -339,8 +343,6 @@ class Simulation:
         tishock.kernels.sph): "heun" evaluates the rates at the start and at the end of its first
         stage, "midpoint" once, at the half step it predicts with the previous step's rates (the
         state at the start of the step is checked all the same); returns dt (ns)."""
-        from tishock.kernels import sph
-
         t0 = time.perf_counter()
         self.solver.save_state()
         if self.options.integrator == "heun":

@@ -37,6 +37,7 @@ from tishock import __version__
 from tishock import render
 from tishock.ablator import METHODS, SHIPPED_TABLE, ProfileTable, arrival_time_ns
 from tishock.io import load_profiles, save_profiles
+from tishock.commands.paths import output_file, output_folder
 
 #: the intensities of the paper's MULTI runs (W/cm^2)
 PAPER_INTENSITIES_W_CM2 = (1e11, 1e12, 2e12, 3e12, 4e12, 5e12, 6e12, 7e12, 8e12, 9e12)
@@ -138,11 +139,11 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="tishock ablator", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
     gen = sub.add_parser("generate", help="run the ablator scene at the paper's intensities, write the table")
-    gen.add_argument("out", nargs="?", default=str(SHIPPED_TABLE))
+    gen.add_argument("out", nargs="?", type=output_file, default=str(SHIPPED_TABLE))
     sub.add_parser("features", help="measure the paper's stated features at 6e12 and 1e13 W/cm^2")
     plot = sub.add_parser("plot", help="write profiles.png, spot_map.png, ring_comparison.png of a table")
     plot.add_argument("table", help="profile table, .csv or .npz")
-    plot.add_argument("out_dir")
+    plot.add_argument("out_dir", type=output_folder)
     plot.add_argument("--I0", type=float, default=6e12, help="peak intensity, W/cm^2 (default 6e12)")
     plot.add_argument("--method", choices=METHODS, default="arrival")
     args = parser.parse_args(argv)

@@ -26,6 +26,7 @@ import sys
 import time
 
 import numpy as np
+from tishock.commands.paths import output_file
 
 DEFAULT_N = (10_000, 30_000, 100_000, 300_000)
 WIDTH_CELLS = 200  # slab width in particles (periodic along x)
@@ -122,7 +123,7 @@ def main(argv=None) -> int:
                    help="time integrator (repeatable; default the scenes')")
     p.add_argument("--reconstruction", action="append", choices=list(RECONSTRUCTIONS),
                    help="contact states' order (repeatable; default the scenes')")
-    p.add_argument("--json", metavar="FILE", help="write the rows as a JSON list")
+    p.add_argument("--json", metavar="FILE", type=output_file, help="write the rows as a JSON list")
     args = p.parse_args(argv)
     sizes = args.n or list(DEFAULT_N)
     threads = args.threads or ([1, 2] if args.arch == "cpu" else [None])

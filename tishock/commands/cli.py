@@ -21,6 +21,7 @@ import sys
 
 
 from tishock import materials, presets
+from tishock.commands.paths import output_file
 
 #: exit codes (see the module docstring)
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_RUN_WENT_BAD, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
@@ -112,17 +113,6 @@ def refuse_options_on_resume(parser: argparse.ArgumentParser, argv) -> None:
                          f"(allowed with --resume: {', '.join(RESUME_OPTIONS[1:])})")
 
 
-def check_json_path(path) -> None:
-    """--json FILE: refused before the run unless its folder exists and FILE is not a folder."""
-    from pathlib import Path
-
-    p = Path(path)
-    if p.is_dir():
-        raise ValueError(f"--json={path!r} is a folder; give a file name")
-    if not p.parent.is_dir():
-        raise ValueError(f"--json={path!r}: the folder {str(p.parent)!r} does not exist; create it first")
-
-
 #: the commands with their own parsers: name -> (module in tishock.commands, what it does)
 TOOLS = {
     "report": ("report", "a run folder against the paper's Table 1 and the experiment"),
@@ -155,7 +145,7 @@ def build_parser() -> argparse.ArgumentParser:
     pis.add_argument("--t-end-ns", type=_positive_float, default=3.0, help="end time, ns")
     pis.add_argument("--dim", type=int, choices=[1, 2], default=1)
     pis.add_argument("--hydro", action="store_true", help="no strength (Y = 0)")
-    pis.add_argument("--json", metavar="FILE", help="also write the result as JSON")
+    pis.add_argument("--json", metavar="FILE", type=output_file, help="also write the result as JSON")
     _add_runtime(pis)
 
     for dim in (1, 2):
@@ -226,7 +216,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     sod = scenes.add_parser("sod", help="Sod's shock tube")
     sod.add_argument("--n-cells", type=_positive_int, default=400)
-    sod.add_argument("--json", metavar="FILE", help="also write the result as JSON")
+    sod.add_argument("--json", metavar="FILE", type=output_file, help="also write the result as JSON")
     _add_runtime(sod)
     parser.scene_parsers = scenes.choices  # name -> the parser of each `tishock run` scene
     return parser
@@ -383,8 +373,6 @@ def main(argv=None) -> int:
     try:
         if getattr(args, "resume", None):
             refuse_options_on_resume(parser.scene_parsers[args.scene], argv)
-        if getattr(args, "json", None):
-            check_json_path(args.json)
         run_dir = args.run_dir if args.scene == "resume" else getattr(args, "resume", None)
         if run_dir and args.precision is None:  # a resumed run keeps the precision it was started with
             args.precision = checkpoint_precision(run_dir)

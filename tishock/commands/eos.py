@@ -37,6 +37,7 @@ from tishock.eos import GeneralizedMG, secant_root
 from tishock.exact import hugoniot_at_density, isentrope
 from tishock.kernels import eos as eos_formulas
 from tishock.materials import DIAMOND_LINEAR, GMG_DATA_PATH as DATA_PATH, load_gmg as diamond_gmg
+from tishock.commands.paths import output_file
 
 #: The paper's Table 1 plastic-wave states (rho g/cm^3, P GPa), t = 3, 5, 8, 10 ns.
 PAPER_STATES = ((4.91, 300.0), (4.38, 162.0), (4.0, 83.0), (3.85, 55.0))
@@ -441,9 +442,9 @@ def main(argv=None) -> int:
     sub = ap.add_subparsers(dest="cmd", required=True)
     f = sub.add_parser("fit", help="refit the diamond parameter set and rewrite the JSON")
     f.add_argument("--N", type=int, default=5, help="number of cold-compression terms (paper: 2, 5 or 9)")
-    f.add_argument("--out", default=str(DATA_PATH), help="JSON to write (default: the package data file)")
+    f.add_argument("--out", type=output_file, default=str(DATA_PATH), help="JSON to write (default: the package data file)")
     p = sub.add_parser("plot", help="plot the Hugoniot and the zero isotherm of the stored set")
-    p.add_argument("out", help="output image, e.g. diamond_eos.png")
+    p.add_argument("out", type=output_file, help="output image, e.g. diamond_eos.png")
     sub.add_parser("table", help="print the residual table of the stored set")
     args = ap.parse_args(argv)
     if args.cmd == "fit":

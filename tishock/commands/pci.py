@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from tishock import io, pci
+from tishock.commands.paths import run_folder
 
 #: the Henke tables' span (keV)
 E_RANGE_KEV = (0.03, 30.0)
@@ -46,7 +47,7 @@ def _nonnegative(text: str) -> float:
 
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="tishock pci", description=__doc__.splitlines()[0])
-    p.add_argument("run_dir", help="a finished 2D run folder (frames.pvd, scene.toml)")
+    p.add_argument("run_dir", type=run_folder, help="a finished 2D run folder (frames.pvd, scene.toml)")
     p.add_argument("--t-ns", type=float, nargs="+", default=None, help="frame times (default: every frame)")
     p.add_argument("--distance-mm", type=_positive, default=pci.DISTANCE_MM, help="sample to detector (default 110)")
     p.add_argument("--energy-keV", type=_positive, default=pci.E_KEV, help="photon energy (default 7)")

@@ -33,6 +33,7 @@ import numpy as np
 
 from tishock import io, pci
 from tishock.commands.pci import E_RANGE_KEV, _positive, plot_lineouts, write_lineout_csv
+from tishock.commands.paths import output_folder
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -53,7 +54,7 @@ def build_parser() -> argparse.ArgumentParser:
                         "the forward model of finite-width fronts too, where rays cross (docs/pci.md; slower)")
     p.add_argument("--detector-fwhm-um", type=_positive, default=pci.DETECTOR_FWHM_UM,
                    help="the detector's resolution (FWHM, default 0.4), for the sharp-front model")
-    p.add_argument("--out", default=None, help="output folder (default: next to IMAGE, <stem>_pci)")
+    p.add_argument("--out", type=output_folder, default=None, help="output folder (default: next to IMAGE, <stem>_pci)")
     return p
 
 

@@ -8,12 +8,13 @@ import sys
 from pathlib import Path
 
 from tishock.render import render_run
+from tishock.commands.paths import run_folder
 
 
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="tishock render",
                                 description="Render the frames of a finished run folder to RUN_DIR/renders/.")
-    p.add_argument("run_dir", metavar="RUN_DIR")
+    p.add_argument("run_dir", metavar="RUN_DIR", type=run_folder)
     p.add_argument("--field", default="theta_dot_per_ns", help="point field to map (default theta_dot_per_ns)")
     p.add_argument("--clim", nargs=2, type=float, metavar=("LO", "HI"), help="colour range (default from the data)")
     p.add_argument("--crop", nargs=4, type=float, metavar=("X0", "X1", "Y0", "Y1"), help="window in um")

@@ -54,6 +54,7 @@ from pathlib import Path
 
 from tishock import io
 from tishock.commands.cli import EXIT_BAD_INPUT
+from tishock.commands.paths import output_folder
 
 #: the table's columns after the swept parameters (V_plastic_<t>ns_kms columns go after u_elastic_kms)
 RESULT_COLUMNS = ("status", "V_elastic_kms", "u_elastic_kms")
@@ -522,7 +523,7 @@ def run_sweep(base, grid: dict, out, *, workers: int | None = None, scheduler: s
 
 def add_cluster_options(p: argparse.ArgumentParser) -> None:
     """The options of where and how the runs go (shared by tishock sweep and tishock fit)."""
-    p.add_argument("--out", required=True, help="the sweep folder")
+    p.add_argument("--out", type=output_folder, required=True, help="the sweep folder")
     where = p.add_mutually_exclusive_group()
     where.add_argument("--workers", type=int, default=None,
                        help="local cluster size (default: one per CPU core; 1 with --arch gpu|auto)")

@@ -33,6 +33,7 @@ import sys
 from pathlib import Path
 
 from tishock import io, presets
+from tishock.commands.paths import output_file, output_folder
 
 COMPARE_TIMES_NS = (5.0, 8.0, 10.0)
 
@@ -267,9 +268,9 @@ def write_doc(records: list[dict], doc: Path, picture: Path) -> Path:
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="tishock tradeoffs", description=__doc__.splitlines()[0])
-    p.add_argument("--out", default="runs/tradeoffs", help="folder of the study's sweeps (default runs/tradeoffs)")
-    p.add_argument("--doc", default="docs/tradeoffs.md", help="the markdown written (default docs/tradeoffs.md)")
-    p.add_argument("--table", default="tishock/data/tradeoffs.csv",
+    p.add_argument("--out", type=output_folder, default="runs/tradeoffs", help="folder of the study's sweeps (default runs/tradeoffs)")
+    p.add_argument("--doc", type=output_file, default="docs/tradeoffs.md", help="the markdown written (default docs/tradeoffs.md)")
+    p.add_argument("--table", type=output_file, default="tishock/data/tradeoffs.csv",
                    help="the table as CSV, which tishock report reads (default tishock/data/tradeoffs.csv)")
     p.add_argument("--workers", type=int, default=None, help="local Dask workers (default: one per core)")
     p.add_argument("--quick", action="store_true", help="a tiny study (coarse, short runs): checks the machinery")
