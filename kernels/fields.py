@@ -10,7 +10,11 @@ declared in a :class:`FieldSet`, laid out once by :meth:`FieldSet.finalize`, and
 (tishock.kernels.pool), or when its owner is garbage-collected.
 
 Each Taichi start is a generation (:func:`generation`): a set of an earlier one went with it.
+The sets alive are counted (:func:`live_sets`), so that the solver pool can tell when nothing but
+its own solvers holds fields and Taichi may be restarted (tishock.kernels.pool).
 """
+
+import weakref
 
 import taichi as ti
 
@@ -18,10 +22,20 @@ import taichi as ti
 _generation = 0
 
 
+#: the finalized sets of this start whose tree is not destroyed yet
+_live: "weakref.WeakSet[FieldSet]" = weakref.WeakSet()
+
+
 def new_runtime() -> None:
     """Taichi was (re)started: the trees made before it are freed with it."""
     global _generation
     _generation += 1
+    _live.clear()
+
+
+def live_sets() -> int:
+    """How many finalized sets of this Taichi start still hold their tree (collected ones do not)."""
+    return len(_live)
 
 
 def generation() -> int:
@@ -67,6 +81,7 @@ class FieldSet:
 
     def finalize(self) -> None:
         self._tree = self._builder.finalize()
+        _live.add(self)
         # a kernel launch runs Taichi's checks of the fields made since the last one and forgets
         # them: a set collected before any kernel ran would otherwise leave freed fields there
         _settle()
@@ -76,6 +91,7 @@ class FieldSet:
         nor does a call after Taichi was restarted."""
         if self._tree is not None and self.generation == _generation:
             self._tree.destroy()
+            _live.discard(self)
         self._tree = None
 
     def __del__(self):

@@ -13,6 +13,16 @@ runs scene after scene compiles each kind of scene once.
 Capacities come in classes (:func:`capacity_class`), so that a slightly larger scene of the
 same kind still fits; the pool keeps at most :data:`MAX_FREE` solvers it does not lend out, and
 frees the least recently used beyond that.
+
+Across processes. Taichi's offline cache keys a compiled kernel by the ids of the fields it
+reads, and those ids only grow within a Taichi start. So a solver the pool has to build is built
+right after a restart of Taichi (:func:`set_restart`: the runtime's own start, as it was last
+asked for) whenever nothing is alive that the restart would take away: no solver lent out, no
+field set but those of the pool's own free solvers (which go with it). Its fields then get the
+ids of a fresh start, and any process that built the same switches and capacities before has left
+its kernels in the cache. While simulations are alive, a new solver is built beside them and
+compiles its kernels (the cache cannot know them by those ids). Kernels that took the field
+shapes and counts as arguments (Taichi ndarrays) would not need this; they are not built.
 """
 
 from __future__ import annotations
@@ -26,10 +36,21 @@ from . import fields
 MAX_FREE = 8
 #: the smallest particle capacity a solver is built for
 MIN_CAPACITY = 1024
+#: the field sets of one solver: its own, its grid's and its particle state's
+FIELD_SETS_PER_SOLVER = 3
 
 _free: list = []  # solvers handed back, least recently used first
+_lent: set = set()  # ids of the solvers lent out now
 _generation = -1  # the Taichi start the pool's solvers belong to
-_built = 0  # solvers built since Taichi started (each one compiles its kernels)
+_built = 0  # solvers built since Taichi started (each compiles its kernels, or loads them from the cache)
+_restarts = 0  # Taichi restarts the pool asked for (over the process's life)
+_restart = None  # restarts Taichi as it was last started (set by tishock.runtime)
+
+
+def set_restart(restart) -> None:
+    """The function that restarts Taichi as it was last started (tishock.runtime's)."""
+    global _restart
+    _restart = restart
 
 
 def capacity_class(n: int, smallest: int = 1) -> int:
@@ -46,6 +67,7 @@ def _same_start() -> None:
     global _generation, _built
     if _generation != fields.generation():
         _free.clear()
+        _lent.clear()
         _generation, _built = fields.generation(), 0
 
 
@@ -55,7 +77,7 @@ def take(switches, real, n: int, grid_capacity: int, drive_shape: tuple[int, int
     handed back, else a new one (whose kernels compile as it first runs)."""
     from .sph import ContactSPH
 
-    global _built
+    global _built, _restarts
     _same_start()
     key = (switches, real, len(switches.eos_kinds))
     drive_shape = (int(drive_shape[0]), max(int(drive_shape[1]), 2))
@@ -64,15 +86,23 @@ def take(switches, real, n: int, grid_capacity: int, drive_shape: tuple[int, int
         if fitting:
             solver = min(fitting, key=lambda s: s.capacity)
             _free.remove(solver)
+            _lent.add(id(solver))
             return solver
         if attempt == 0:
             gc.collect()  # a simulation dropped in a reference cycle hands its solver back when collected
+    if _restart is not None and _built and not _lent and fields.live_sets() == FIELD_SETS_PER_SOLVER * len(_free):
+        _restarts += 1
+        _restart()  # (a new generation: the free solvers go with it)
+        _same_start()
     _built += 1
     capacity = capacity_class(n, MIN_CAPACITY)
     # cells are cheap (20 bytes): room for twice as many as particles, so that every scene of the
     # capacity class fits (a lattice at h = 1.2 D puts 2.5^dim particles in a cell)
     cells = capacity_class(max(grid_capacity, 2 * capacity), 256)
-    return ContactSPH(switches, real, capacity, cells, (capacity_class(drive_shape[0]), capacity_class(drive_shape[1], 2)))
+    solver = ContactSPH(switches, real, capacity, cells,
+                        (capacity_class(drive_shape[0]), capacity_class(drive_shape[1], 2)))
+    _lent.add(id(solver))
+    return solver
 
 
 def give_back(solver) -> None:
@@ -81,6 +111,7 @@ def give_back(solver) -> None:
     _same_start()
     if solver.fields.generation != fields.generation():
         return
+    _lent.discard(id(solver))
     _free.append(solver)
     while len(_free) > MAX_FREE:
         _free.pop(0).destroy()
@@ -91,6 +122,11 @@ def built() -> int:
     (or loaded from the offline cache)."""
     _same_start()
     return _built
+
+
+def restarts() -> int:
+    """The Taichi restarts the pool asked for in this process."""
+    return _restarts
 
 
 def free() -> int:

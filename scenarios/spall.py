@@ -66,6 +66,57 @@ def exact(rho0: float, c_kms: float, sigma0_GPa: float, tau_ns: float, spall_GPa
     return SpallAnswer(x_s, x_s / c_kms, 2.0 * sigma0_GPa / Z, 2.0 * spall_GPa / Z)
 
 
+def from_gauge(t_ns, p_GPa, gauge_um: float, length_um: float, rho0: float, c_kms: float,
+               spall_GPa: float, dx_um: float = 0.005) -> SpallAnswer:
+    """The acoustic answer for the pulse a run itself delivers: p(t), the compression (GPa,
+    -sigma_xx) recorded at a Lagrangian gauge at X_g (um, a starting position) before the spall
+    plane, carried to the rear free face X = L by linear acoustics in the Lagrangian frame (exact
+    for :data:`LINEAR_DIAMOND`, whose Lagrangian impedance is rho0 c at any strain):
+
+        tension   T(X, t) = p(t - (2L - X - X_g)/c) - p(t - (X - X_g)/c)   (incident + reflected)
+        face      u_fs(t) = 2 p(t - (L - X_g)/c) / (rho0 c)
+
+    The spall plane X_s and time t_s are the first place and time where T reaches the spall
+    strength (the cutoff model of the module docstring); the scab is L - X_s, the failure time
+    counts from the arrival (where u_fs first reaches half its peak, as :func:`measure` reads it),
+    the pullback is the peak u_fs less u_fs when the spall plane's signal reaches the face,
+    t_s + (L - X_s)/c. Only the incident pulse is used: the record up to the time the face's
+    reflection comes back to the gauge, 2 (L - X_g)/c after the pulse's front (its first 1 % of
+    the peak) passed it. The spall must happen inside that window (an error otherwise)."""
+    t = np.asarray(t_ns, dtype=np.float64)
+    p = np.asarray(p_GPa, dtype=np.float64)
+    Z = rho0 * c_kms
+    front = t[np.flatnonzero(p >= 0.01 * p.max())[0]]
+    clean_end = front + 2.0 * (length_um - gauge_um) / c_kms
+    keep = t < clean_end
+    t, p = t[keep], p[keep]
+
+    def p_in(tau):
+        return np.interp(tau, t, p, left=0.0, right=np.nan)
+
+    X = np.arange(gauge_um, length_um, dx_um)[:, None]
+    # the tension at X and t reads p at gauge times up to t - (X - X_g)/c: those past the clean
+    # record are NaN, and no failure is taken from them
+    times = np.linspace(front + (length_um - gauge_um) / c_kms, clean_end + (length_um - gauge_um) / c_kms, 4000)[None, :]
+    tension = p_in(times - (2 * length_um - X - gauge_um) / c_kms) - p_in(times - (X - gauge_um) / c_kms)
+    over = np.nan_to_num(tension, nan=-np.inf) >= spall_GPa
+    if not over.any():
+        raise ValueError("the gauge's pulse does not reach the spall strength at the face before its record "
+                         "meets the reflection: put the gauge farther from the rear face")
+    first_t = np.where(over.any(axis=0))[0][0]
+    X_s = float(X[np.flatnonzero(over[:, first_t])[-1], 0])  # the plane nearest the face that fails first
+    t_s = float(times[0, first_t])
+
+    def u_fs(tau):
+        return 2.0 * p_in(tau - (length_um - gauge_um) / c_kms) / Z
+
+    tt = np.linspace(front, clean_end + (length_um - gauge_um) / c_kms, 20000)
+    u = np.nan_to_num(u_fs(tt), nan=0.0)
+    arrival = float(tt[np.flatnonzero(u >= 0.5 * u.max())[0]])
+    peak = float(u[tt <= t_s + (length_um - X_s) / c_kms].max())
+    return SpallAnswer(length_um - X_s, t_s - arrival, peak, peak - float(u_fs(t_s + (length_um - X_s) / c_kms)))
+
+
 def setup(material: Material = LINEAR_DIAMOND, sigma0_GPa: float = 40.0, tau_ns: float = 1.0,
           length_um: float = 30.0, D_um: float = 0.1, n_piston_rows: int = 10,
           options: SolverOptions = SolverOptions()) -> Simulation:
@@ -97,13 +148,17 @@ class SpallRun:
     failed_x0_um: np.ndarray
     pullback: dict
     x0_um: np.ndarray  # every particle's starting position (stored order)
+    gauge_um: float | None = None  # the gauge's starting position (None: no gauge)
+    gauge_p_GPa: np.ndarray | None = None  # the compression -sigma_xx there at each of t_ns
 
 
-def measure(sim: Simulation, length_um: float, t_end_ns: float) -> SpallRun:
+def measure(sim: Simulation, length_um: float, t_end_ns: float, gauge_um: float | None = None) -> SpallRun:
     """Run to t_end_ns, recording at every step the rear face's velocity (the particles within
-    h of it, mass-weighted) and the first failure (time, starting position of the particle that
-    failed first). The scab thickness is the rear face's distance to that particle; the arrival
-    is where the face velocity first reaches half its peak."""
+    h of it, mass-weighted), the first failure (time, starting position of the particle that
+    failed first) and, with gauge_um, the compression -sigma_xx of the particle that starts
+    nearest gauge_um (a Lagrangian gauge, for :func:`from_gauge`). The scab thickness is the rear
+    face's distance to the particle that failed first; the arrival is where the face velocity
+    first reaches half its peak."""
     from tishock.kernels.probes import WeightedVelocity
 
     f0 = sim.fields()
@@ -111,10 +166,14 @@ def measure(sim: Simulation, length_um: float, t_end_ns: float) -> SpallRun:
     D_um = float(f0["mass"][-1] / f0["rho"][-1])
     near = np.flatnonzero((f0["drive"] < 0) & (x0 > length_um - sim.options.h_factor * D_um))
     probe = WeightedVelocity(near, f0["mass"][near] / f0["mass"][near].sum(), 0)
-    rows, first = [], {}
+    rows, first, gauge = [], {}, []
+    k_gauge = None if gauge_um is None else int(np.argmin(np.where(f0["drive"] < 0, np.abs(x0 - gauge_um), np.inf)))
 
     def record(s):
         rows.append((s.t_ns, probe.value(s.state.U)))
+        if k_gauge is not None:
+            g = s.state.download(["P"] + (["S"] if s.strength else []))
+            gauge.append(float(g["P"][k_gauge]) - (float(g["S"][k_gauge, 0]) if s.strength else 0.0))
         if not first:
             failed = np.flatnonzero(s.state.download(["failed"])["failed"])
             if len(failed):
@@ -131,4 +190,5 @@ def measure(sim: Simulation, length_um: float, t_end_ns: float) -> SpallRun:
         answer = SpallAnswer(length_um - float(np.max(x_fail)), first["t_ns"] - arrival, float(u.max()),
                              pb["delta_u_fs_kms"] if pb["delta_u_fs_kms"] is not None else float("nan"))
     failed_now = np.flatnonzero(sim.state.download(["failed"])["failed"])
-    return SpallRun(answer, t, u, arrival, x0[failed_now], pb, x0)
+    return SpallRun(answer, t, u, arrival, x0[failed_now], pb, x0, None if k_gauge is None else float(x0[k_gauge]),
+                    None if k_gauge is None else np.array(gauge))

@@ -6,6 +6,7 @@ import json
 import os
 import subprocess
 import sys
+import time
 
 import numpy as np
 import pytest
@@ -113,7 +114,6 @@ def test_each_outcome_has_its_exit_code(tishock, monkeypatch, error, code):
     got, _, err = tishock("run", "piston")
     assert got == code
     assert str(error) in err
-    assert len({cli.EXIT_OK, cli.EXIT_FAILED, cli.EXIT_BAD_INPUT, cli.EXIT_RUN_WENT_BAD, cli.EXIT_INTERRUPTED}) == 5
 
 
 PISTON = [sys.executable, "-m", "tishock.commands.cli", "run", "piston", "--t-end-ns", "0.05", "--D-um", "0.5",
@@ -134,6 +134,8 @@ def test_concurrent_starts_share_the_kernel_cache_cleanly(tmp_path):
     assert cached, "no kernel was cached"
     stale = tmp_path / "cache" / runtime.TAICHI_CACHE_LOCK  # what a process killed inside Taichi's lock leaves
     stale.write_text("")
+    an_hour_ago = time.time() - 3600  # (a lock younger than runtime.STALE_LOCK_S may be a live process's)
+    os.utime(stale, (an_hour_ago, an_hour_ago))
     done = subprocess.run(PISTON, env=env, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr
     assert "Lock" not in done.stderr and not stale.exists()

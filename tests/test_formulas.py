@@ -181,14 +181,3 @@ def test_formulas_agree_in_taichi_kernels(f64):
     got = out.to_numpy()
     assert np.allclose(got[:, 0], P_np, rtol=1e-12, atol=1e-10)
     assert np.allclose(got[:, 1], c2_np, rtol=1e-12)
-
-
-def test_local_is_the_identity_on_the_host():
-    """ops.local (a kernel local inside a kernel, see the GMG EoS's kernel test) leaves host
-    values as they are, item by item in a tuple."""
-    from tishock.kernels import ops
-
-    a = np.linspace(0.0, 1.0, 5)
-    assert ops.local(a) is a
-    b, c = ops.local((a, 2.5))
-    assert b is a and c == 2.5

@@ -25,8 +25,11 @@ def relative_errors(u_p, D, material="diamond"):
 
 @pytest.mark.parametrize("material", ["diamond", "diamond_gmg"])
 @pytest.mark.parametrize("u_p", [2.0, 4.0, 6.0])
-def test_piston_matches_rankine_hugoniot_and_converges(f64, u_p, material):
-    """Linear Us-up and the fitted generalized Mie-Grüneisen EoS (issue 4, must-show 5)."""
+def test_piston_matches_rankine_hugoniot_at_two_resolutions(f64, u_p, material):
+    """Linear Us-up and the fitted generalized Mie-Grüneisen EoS (issue 4, must-show 5): the plateau
+    within 0.25 % of Rankine-Hugoniot at D = 0.1 and 0.05 um. The state is not shown to converge:
+    its error is at a floor that does not depend on D (below), so halving D is held to leave it
+    where it was (within 5 %), not to shrink it."""
     coarse = relative_errors(u_p, 0.1, material)
     fine = relative_errors(u_p, 0.05, material)
     print(f"{material} u_p={u_p}: D=0.1 {coarse}\n        D=0.05 {fine}")

@@ -111,7 +111,7 @@ SCHEMES = [(case, "first") for case in sorted(CASES)] + [
     # outside the 0.05 % first order meets
     ("aluminium", "second"),
     pytest.param("diamond", "second", marks=pytest.mark.xfail(
-        strict=True, reason="second order: diamond's precursor 0.2 % above the HEL in u, 0.6 % in P (issue 15)")),
+        strict=True, raises=AssertionError, reason="second order: diamond's precursor 0.2 % above the HEL in u, 0.6 % in P (issue 15)")),
 ]
 
 

@@ -5,7 +5,6 @@ in a docstring."""
 import ast
 from pathlib import Path
 
-import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 #: the source folders and the package names they are installed as (pyproject.toml)
@@ -104,10 +103,10 @@ def test_the_library_never_imports_the_commands():
     assert {m: t for m, t in offenders.items() if t} == {}
 
 
-@pytest.mark.parametrize("name", sorted(modules()))
-def test_every_module_says_its_job(name):
-    doc = ast.get_docstring(ast.parse(modules()[name].read_text()))
-    assert doc and len(doc.split()) >= 5, f"{name} has no docstring saying what it is for"
+def test_every_module_says_its_job():
+    silent = [name for name, path in sorted(modules().items())
+              if len((ast.get_docstring(ast.parse(path.read_text())) or "").split()) < 5]
+    assert len(modules()) > 30 and silent == [], f"modules with no docstring saying what they are for: {silent}"
 
 
 def test_one_registry_of_eos_kinds():

@@ -17,6 +17,7 @@ import contextlib
 import fcntl
 import logging
 import os
+import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -64,6 +65,9 @@ TAICHI_CACHE_LOCK = "ticache.lock"
 #: the kernel cache's size beyond which Taichi drops the least recently used quarter of it
 #: (Taichi's default, 100 MB, is less than the test suite's kernels take)
 CACHE_MAX_BYTES = 1 << 30
+#: a Taichi cache lock file older than this (s) is a dead process's: Taichi holds it for the
+#: milliseconds it takes to read or write the cache index
+STALE_LOCK_S = 30.0
 
 
 def cache_dir() -> Path:
@@ -91,7 +95,7 @@ def cache_lock():
         fcntl.flock(fh, fcntl.LOCK_EX)
         try:
             stale = folder / TAICHI_CACHE_LOCK
-            if stale.exists():
+            if stale.exists() and time.time() - stale.stat().st_mtime > STALE_LOCK_S:
                 log.info("removing %s, left by a process that stopped while holding it", stale)
                 stale.unlink(missing_ok=True)
             yield folder
@@ -130,7 +134,7 @@ def _start(arch: str, precision: str, threads: int | None, debug: bool) -> Runti
         raise ValueError(f"threads={threads!r} is not allowed; give a whole number >= 1")
     import taichi as ti
 
-    from tishock.kernels import fields
+    from tishock.kernels import fields, pool
 
     real = ti.f64 if precision == "f64" else ti.f32
     n_threads = threads or os.cpu_count() or 1
@@ -157,6 +161,7 @@ def _start(arch: str, precision: str, threads: int | None, debug: bool) -> Runti
         raise RuntimeError("arch='gpu' was asked for but Taichi found neither CUDA nor Vulkan; "
                            "use arch='auto' or 'cpu' to run on the CPU")
     _current = RuntimeInfo(arch=got, precision=precision, threads=n_threads)
+    pool.set_restart(lambda: _start(arch, precision, threads, debug))
     log.info("tishock runtime: arch=%s precision=%s threads=%d", got, precision, n_threads)
     return _current
 

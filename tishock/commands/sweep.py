@@ -239,9 +239,16 @@ def _commands(spec: RunSpec, scene_file: Path) -> list[list[str]]:
     return [[sys.executable, "-c", CHILD_CODE, str(os.getpid()), *args] for args in tries + [fresh]]
 
 
+#: the start of the log lines Taichi writes itself ("[W 12/21/26 20:22:36.482 4906] ...", "[Taichi] ...")
+TAICHI_LOG_LINE = re.compile(r"^\[(Taichi\]|[DIWE] \d)")
+
+
 def _log_tail(path: Path) -> str:
+    """The last line of a run's log that tishock wrote (its error, for a failed run), not a line
+    of Taichi's own (a warning it prints at exit would otherwise stand for the run's error)."""
     lines = [ln.strip() for ln in path.read_text(errors="replace").splitlines() if ln.strip()]
-    return lines[-1] if lines else "(no output)"
+    own = [ln for ln in lines if not TAICHI_LOG_LINE.match(ln)]
+    return (own or lines or ["(no output)"])[-1]
 
 
 def run_one(spec: RunSpec) -> tuple[dict, float]:
