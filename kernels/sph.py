@@ -10,13 +10,22 @@ the contact velocity U*_ij and traction T*_ij. Then (PHYSICS.md section 2; tensi
     L_i          = 2 sum_j V_j (U*_ij - U_i) (x) grad_i W_ij          (velocity gradient, L_ab = dU_a/dx_b)
 
 and d ln(rho)/dt = -theta_dot. No artificial viscosity: the Riemann solver is the dissipation.
+What each choice below replaced, and what the alternatives measured, is in docs/kernels.md.
+
+The pair function (:meth:`ContactSPH.pair_terms`) goes by concern: the pair's geometry and weight
+(``pair_weight``), its kind, computed once (``pair_kind``: SAMPLE_PAIR, WALL_PAIR with a piston
+particle, PISTON_PAIR), the contact state of that kind (``contact_of_kind``: ``sample_contact``,
+``stick_wall_contact``, ``slip_wall_contact``), the limits on the traction (``traction_limited``:
+cavitation floor, an opened crack), the artificial stress (``artificial_traction``), and what the
+pair exchanges (``pair_exchange``, with the work split of ``pair_work``). A new geometry's pair
+terms (the hoop terms of an axisymmetric run) belong beside these, as local sources of their own.
 
 Kernel normalisation. On a lattice the discrete sum B_i = sum_j V_j r_ij |W'_ij| e (x) e (the
 identity in the continuum) is not the identity: tr(B)/dim = 1.022 in 1D and 0.991 in 2D for the
 cubic spline at h = 1.2 D, and it changes by +-2 % as a 2D lattice is compressed along one axis.
-Left alone, that error goes straight into the density behind a shock (2 % in P for a 4 km/s
-piston into diamond) and into the elastic wave speed. So:
-- the velocity gradient L (and theta_dot = tr L) is corrected by B^-1 (exact for linear fields);
+So:
+- the velocity gradient L (and theta_dot = tr L) is corrected by B^-1 (exact for linear fields;
+  Randles & Libersky 1996, Bonet & Lok 1999);
 - the pair weights of dU and de are divided by (n_i + n_j)/2, n = tr(B)/dim from the previous
   evaluation, clamped to [0.95, 1.05]: symmetric, so conservation is untouched; equal to the
   theta_dot normalisation in a uniform region, so de = -P dV holds there; and clamped, so the
@@ -31,45 +40,27 @@ gives the upwind dissipation of that wave), Z = rho c_b for a fluid. Tangential 
 strength): the shear impedance rho c_t = sqrt(rho G), the physical impedance of the transverse
 wave; without strength the tangential velocity is the pair average and the shear traction is 0.
 
-Continuity and work. The paper (and Parshikov & Medin) take theta_dot, L and the work term of
-de from the contact velocity U*_ij ("contact"). Its Riemann part, (s_j - s_i)/(Z_i + Z_j), is a
-volume-diffusion term that does not integrate to zero across a shock where h, V and Z change: it
-moves volume from the shocked plateau back to the piston, so the plateau density ends 0.21 %
-below the Rankine-Hugoniot value whatever D, h or CFL (1D, 4 km/s piston into diamond: rho
--0.21 %, P -1.0 %, Us -0.6 %). "average" (the default) uses the pair-average velocity
-Ubar = (U_i + U_j)/2 in theta_dot, in L and in the work de_i = sum T*.(Ubar - U_i) (at a piston
-wall the contact's own velocity: the wall's, or the free face's where it lets go): the volume
-change and the work then agree pair by pair, total energy is still conserved exactly (each pair
-exchanges T*.Ubar), and the Riemann traction T* carries the dissipation (its Z (u_j - u_i) part
-is the upwind viscosity). The same piston run gives rho, P, Us within 0.03 % (0.16 % in P at
-6 km/s) and no particle ever has e < 0, where an earlier variant that kept U* in the work term
-left e = -15 MJ/kg at the laser-driven face and -11 MJ/kg in a jittered 2D piston (caught by the
-loop guard). The ablator scene (polystyrene, pressure drive) runs "contact". Both are a
-compile-time switch.
+Continuity and work. "contact" takes theta_dot, L and the work term of de from the contact
+velocity U*_ij, as the paper and Parshikov & Medin do. "average" (the default) uses the
+pair-average velocity Ubar = (U_i + U_j)/2 in theta_dot, in L and in the work
+de_i = sum T*.(Ubar - U_i) (at a piston wall the contact's own velocity: the wall's, or the free
+face's where it lets go): the volume change and the work then agree pair by pair, total energy is
+still conserved exactly (each pair exchanges T*.Ubar), and the Riemann traction T* carries the
+dissipation (its Z (u_j - u_i) part is the upwind viscosity). The Riemann part of U*,
+(s_j - s_i)/(Z_i + Z_j), is a volume-diffusion term that does not integrate to zero across a
+shock where h, V and Z change. The ablator scene (polystyrene, pressure drive) runs "contact".
 
 The pair's heat. With the pair-average velocity both sides of a pair book the same work,
 T*.(U_j - U_i)/2. Side i's stress does sigma_i e.(U_j - U_i)/2 of it, so its heat is
 (T* - sigma_i e).(U_j - U_i)/2 = D/2 + X: half the pair's dissipation D and the exchange
 X = ((sigma_j - sigma_i) e/2).(U_j - U_i)/2, which moves heat from the more compressed side to the
-other while the pair closes. In a shock that is the shock heating of the particle being
-compressed, and in a wave every particle gives back what it took. But where a compressed solid
-expands into a failed (spalled) particle at zero pressure, or the releases from new crack faces
-run through compressed material, nothing gives it back: the solid's heat drains until its e falls
-below zero. So a pair that dissipates (D >= 0) keeps of the exchange only what leaves neither side
-below zero heat (``riemann.heat_exchange_kept``: the idea of Owen's compatible energy, Int. J.
-Numer. Meth. Fluids 75, 749 (2014)); a failed particle's contact takes the same rule (an earlier
-rule of its own, each side D/2, changed nothing measurable once the cap was in). The two sides'
-work still sums to T*.(U_j - U_i), so total energy stays conserved. A pair whose
-contact solve takes second-order states keeps the even split: its D is no longer the upwind
-dissipation but small and of either sign in smooth flow, where a cap switched on by D's sign took
-the reversible exchange out of many pairs (a smooth elastic pulse went to e < 0, the energy
-books read 1e-5: likely the two sides of a pair, or a pair and its image, taking D's sign
-differently by round-off). In waves and
-shocks the even split mostly leaves both sides >= 0 already (a simple wave of equal impedances
-gives the side behind exactly zero), so the compression validations move by at most 0.1 %;
-where D < 0 (impedances that differ across a strong shock) the even split stays: it heats the
-particle being shocked there (taking the exchange out of every pair took a tin sample at D = 0.5
-to e = -0.43 MJ/kg behind its shock, docs/tension.md).
+other while the pair closes. A pair that dissipates (D >= 0), between sample particles with
+first-order states, keeps of the exchange only what leaves neither side below zero heat
+(``riemann.heat_exchange_kept``: the idea of Owen's compatible energy, Int. J. Numer. Meth.
+Fluids 75, 749 (2014)): where a compressed solid expands into a failed particle at zero pressure
+nothing would give the heat back. The two sides' work still sums to T*.(U_j - U_i), so total
+energy stays conserved. A pair with second-order contact states, or with D < 0, keeps the even
+split.
 
 Second-order contact states (``reconstruction = "second"``; "first" takes the particles' own).
 A gather before the rates (``_gather(gradients=True)``) computes each particle's corrected
@@ -83,13 +74,10 @@ against its change between the two particles (``riemann.characteristic_states``)
 impedances are the particles' own. Three places stay first order: piston contacts, pairs that
 close faster than SHOCK_JUMP = 1 % of the longitudinal speed (a captured shock: its pairs close
 at a fixed fraction of the jump whatever D, while a smooth compression's pairs close at D times
-its strain rate), and particles without neighbours in range. Without that switch the sharper
-shock ends 0.14 % too dense behind a 6 km/s piston (P +0.54 %) and the diamond precursor 1.4 % above
-the HEL, whatever D (measured; docs/tradeoffs.md). The antisymmetry of the pair, and so the
-conservation of momentum and energy, is kept bit for bit. Measured: order 1.85 on a smooth pulse
-(first order: 0.83; ``scenarios/pulse``); +80 bytes per particle in 2D f64 (the two gradients).
-The limiter kept is minmod: van Leer and MC gave a sharper diamond precursor 0.75 % above the HEL
-and negative e at the piston face of the pulse at D = 0.4 um (the loop guard stopped it).
+its strain rate), and particles without neighbours in range. The antisymmetry of the pair, and
+so the conservation of momentum and energy, is kept bit for bit. Measured: order 1.85 on a smooth
+pulse (first order: 0.83; ``scenarios/pulse``); +80 bytes per particle in 2D f64 (the two
+gradients). The limiter is minmod.
 
 Integration (``advance``: y = a y_n + (1 - a) y + c dt f, f the last rates), with ln(rho)
 integrated (so rho stays positive) and the von Mises radial return applied after each stage;
@@ -115,14 +103,12 @@ contact with a side without shear modulus slips (no tangential strain from it).
 
 Piston particles (drive >= 0) move with a prescribed velocity along the shock axis, taken from a
 table v[column, k] sampled uniformly in time (or set so that the piston applies a prescribed
-pressure, see :meth:`ContactSPH.apply_drive`), and act on the sample as a moving rigid wall: a
+pressure, see :meth:`ContactSPH._apply_drive`), and act on the sample as a moving rigid wall: a
 contact between a sample and a piston particle is solved with infinite impedance on the piston
 side (``riemann.contact_state_wall``), so the piston imposes its velocity and supplies the
 traction the sample needs. Their own density, energy and deviator stay at their initial values
 (the layer moves rigidly, so its lattice keeps its spacing and the kernel weights it lends the
-sample stay right). Letting them evolve instead freezes in the start-up compression of the top
-piston rows, whose lower pressure then acts as a soft boundary (2 % low pressure behind a 4 km/s
-shock in diamond, seen while building this).
+sample stay right).
 
 Along the driven face (2D with strength) the contact is ``piston_contact`` "stick" or "slip".
 "stick" (the layer as the paper describes it) holds the face: the piston's infinite impedance acts

@@ -17,6 +17,18 @@ TABLE1_COLUMNS = {"elastic": ("u1_kms", "V1_kms", "rho1_gcc", "P1_GPa"),
 TABLE1_QUANTITIES = ("u_kms", "V_kms", "rho_gcc", "P_GPa")
 
 
+#: the bound (s) on waiting for a subprocess or an event it should bring: generous enough that only
+#: a hang reaches it (a cold kernel cache on a slow 2-core machine takes minutes), never a timing
+HANG_S = 1800
+
+
+#: the bound of the energy books of a run with the midpoint integrator (the default): it conserves
+#: total energy to round-off; measured 0 to 3.3e-15 over the extremes' columns, the free surfaces,
+#: the short runs and the pistons (a few thousand steps each), so 1e-12 leaves 300x for another
+#: CPU's last digits and longer runs, and a broken balance (Heun's time error is 1e-4) fails it
+MIDPOINT_BOOKS = 1e-12
+
+
 def books_error(sim, start: dict) -> float:
     """Relative error of the energy books since `start`: |dE - W_piston| / |W_piston|."""
     end = sim.energy_books()

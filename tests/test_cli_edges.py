@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from conftest import use_runtime
+from helpers import HANG_S
 from tishock import runtime
 from tishock.commands import cli
 from tishock.run import CHECKPOINT
@@ -126,7 +127,7 @@ def test_concurrent_starts_share_the_kernel_cache_cleanly(tmp_path):
     env = dict(os.environ, **{runtime.CACHE_DIR_ENV: str(tmp_path / "cache")})
     procs = [subprocess.Popen(PISTON, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
              for _ in range(3)]
-    results = [p.communicate(timeout=600) for p in procs]
+    results = [p.communicate(timeout=HANG_S) for p in procs]
     for p, (out, err) in zip(procs, results):
         assert p.returncode == 0, err
         assert "Lock" not in err and "front speed" in out
@@ -136,6 +137,6 @@ def test_concurrent_starts_share_the_kernel_cache_cleanly(tmp_path):
     stale.write_text("")
     an_hour_ago = time.time() - 3600  # (a lock younger than runtime.STALE_LOCK_S may be a live process's)
     os.utime(stale, (an_hour_ago, an_hour_ago))
-    done = subprocess.run(PISTON, env=env, capture_output=True, text=True, timeout=600)
+    done = subprocess.run(PISTON, env=env, capture_output=True, text=True, timeout=HANG_S)
     assert done.returncode == 0, done.stderr
     assert "Lock" not in done.stderr and not stale.exists()

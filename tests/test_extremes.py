@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from conftest import use_runtime
-from helpers import books_error, lowest_released_e_MJkg
+from helpers import MIDPOINT_BOOKS, books_error, lowest_released_e_MJkg
 from tishock import ablator
 from tishock import diagnostics as dg
 from tishock import exact, io
@@ -150,8 +150,8 @@ def test_lowest_intensity_is_one_elastic_wave(columns):
     one elastic wave. No plastic front is reported at any time; no particle yields (sigma_e < Y
     on every gauge; measured 0.28); the wave runs at the exact elastic speed of its amplitude
     (gauge arrivals, within 2 %; measured 18.12 against 17.94 km/s) and the stress behind it is
-    the elastic jump rho0 V u (within 3 %; measured 24.1 against 24.4 GPa); energy books under
-    5e-5 (measured 1.7e-5)."""
+    the elastic jump rho0 V u (within 3 %; measured 24.1 against 24.4 GPa); energy books at
+    round-off (helpers.MIDPOINT_BOOKS; measured 6e-16)."""
     run = columns(**LOWEST)
     assert_all_finite(run.fields)
     assert all(w["plastic"] is None for w in run.summary["waves"])
@@ -172,7 +172,7 @@ def test_lowest_intensity_is_one_elastic_wave(columns):
     assert sigma_peak == pytest.approx(RHO0 * V * u_peak, rel=0.03)
     assert 1.5 * S_peak < 70.0
     assert RHO0 <= run.rho_range_gcc[1] <= ex.precursor.rho_gcc * 1.01
-    assert run.energy_error < 5e-5
+    assert run.energy_error < MIDPOINT_BOOKS
 
 
 def test_lowest_intensity_summary_reports_the_elastic_front(columns):
@@ -220,7 +220,7 @@ def test_highest_intensity_and_beyond_is_overdriven(columns, intensity):
     emerges, and at 8 ns it carries the HEL state (u within 3 %, rho within 1 %). Density between
     0.8 rho0 (the first particle at the piston face, heated by the drive's spike, expands to 0.88
     rho0 at 3e13) and the exact single-shock density at the peak piston velocity; energy books
-    under 5e-4 (measured 1.5e-4)."""
+    at round-off (helpers.MIDPOINT_BOOKS; measured 1.7e-15 and 1.8e-16)."""
     run = columns(**OVERDRIVEN[intensity])
     assert_all_finite(run.fields)
     u_od = overdrive_threshold_kms()
@@ -248,7 +248,7 @@ def test_highest_intensity_and_beyond_is_overdriven(columns, intensity):
     assert late["elastic"]["u_kms"] == pytest.approx(HEL.u_kms, rel=0.03)
     assert late["elastic"]["rho_gcc"] == pytest.approx(HEL.rho_gcc, rel=0.01)
     assert 0.8 * RHO0 < run.rho_range_gcc[0] and run.rho_range_gcc[1] < rho_peak
-    assert run.energy_error < 5e-4
+    assert run.energy_error < MIDPOINT_BOOKS
 
 
 def test_precursor_emerges_later_the_harder_the_drive(columns):
@@ -269,7 +269,8 @@ def test_no_strength_is_one_hydrodynamic_shock(columns):
     wave with no elastic front at every sample; ahead of it u only decays (the shock's foot, down
     by ~0.6 per particle) and is below 0.02 km/s from 6 um (12 D) past the front; it runs at the
     Hugoniot speed Us(u) of the linear Us-up EoS for the particle velocity behind it (within 3 %;
-    measured +0.05, +1.6, +1.8 % at 3, 5, 8 ns); energy books under 8e-4 (measured 2.6e-4)."""
+    measured +0.05, +1.6, +1.8 % at 3, 5, 8 ns); energy books at round-off (helpers.MIDPOINT_BOOKS;
+    measured 1.8e-16)."""
     run = columns(**COLUMN_6E12, Y_GPa=0.0)
     assert_all_finite(run.fields)
     assert np.all(np.isnan(run.fronts["y_elastic_um"]))
@@ -289,7 +290,7 @@ def test_no_strength_is_one_hydrodynamic_shock(columns):
     assert np.all(np.diff(u[ahead]) <= 1e-9), "u rises again ahead of the shock"  # its foot only decays
     assert np.max(np.abs(u[y > front + 6.0])) < 0.02  # 12 D past the front: at rest (a precursor: 1.29)
     print(f"Y = 0: energy {run.energy_error:.2e}, rho {run.rho_range_gcc}")
-    assert run.energy_error < 8e-4
+    assert run.energy_error < MIDPOINT_BOOKS
 
 
 BIG_Y = dict(intensity_W_cm2=6e12, Y_GPa=1e4, t_end_ns=5.0, D_um=D_RESOLVED_UM, trim=False)
@@ -309,7 +310,7 @@ def test_very_large_strength_is_one_elastic_wave():
     (peak 5.9 km/s) makes one elastic shock and no plastic wave: from its peak to its foot u only
     falls (no precursor plateau); between 3 and 5 ns it runs at the exact elastic shock speed for
     its peak u (within 3 %) and carries the elastic jump sigma = rho0 V u (within 3 %); energy
-    books under 5e-4 (measured 1.3e-4). (Run directly, to sample the front every 0.25 ns; that such a
+    books at round-off (helpers.MIDPOINT_BOOKS; measured 7.5e-16). (Run directly, to sample the front every 0.25 ns; that such a
     material also runs as a scene, through run_scene, whose trimming has no HEL to go by and keeps
     the whole sample, is the next test, test_very_large_strength_runs_as_a_scene.)"""
     use_runtime("f64")
@@ -338,7 +339,7 @@ def test_very_large_strength_is_one_elastic_wave():
     assert V == pytest.approx(ex.precursor.V_kms, rel=0.03)
     assert -np.mean(sigmas) == pytest.approx(RHO0 * V * u_mid, rel=0.03)
     assert ratio < 0.05
-    assert err < 5e-4
+    assert err < MIDPOINT_BOOKS
 
 
 def test_very_large_strength_runs_as_a_scene(tmp_path):
@@ -423,8 +424,8 @@ def test_free_surface_doubles_the_elastic_wave_and_holds_the_tension():
     tension, which stays below the incoming compression (elastic superposition; measured 7.6 of
     23.5 GPa) and never yields (sigma_e / Y 0.30); density above 0.98 rho0; neighbour spacing
     within 5 % of the particles' own (no pairing; measured 0.999 .. 1.023); e >= 0 to the
-    integrator's slack (measured -3.3e-6 MJ/kg, helpers.lowest_released_e_MJkg); energy books under
-    5e-5 (Heun measured 1.7e-5; midpoint 1e-15)."""
+    integrator's slack (measured -3.3e-6 MJ/kg, helpers.lowest_released_e_MJkg); energy books at
+    round-off (helpers.MIDPOINT_BOOKS; measured 0)."""
     run = run_free_surface(intensity_W_cm2=1e11, length_um=40.0, t_end_ns=9.5)
     arrived = np.flatnonzero(run.u_rear_kms > 0.01)[0]
     # the incoming amplitude: the largest u in the column at the last sample before the rear moves
@@ -444,7 +445,7 @@ def test_free_surface_doubles_the_elastic_wave_and_holds_the_tension():
     assert rho_min > 0.98 * RHO0
     assert 0.95 < spacing[0] and spacing[1] < 1.05
     assert min(s["e_min"] for s in run.samples) >= lowest_released_e_MJkg(u_fs)
-    assert run.energy_error < 5e-5
+    assert run.energy_error < MIDPOINT_BOOKS
 
 
 def two_step_plateau(t: np.ndarray, u: np.ndarray, u_first: float) -> float:
@@ -465,7 +466,8 @@ def test_free_surface_after_the_two_wave_structure():
     moved (1.86 km/s at 8.5 ns: the wave decays on its way). Behind the surface the column goes
     into tension (14 GPa), bounded by the incoming compression of the back half; density within
     [0.9 rho0, 1.01 x the densest plastic state seen]; neighbour spacing within 10 % of the
-    particles' own; e >= 0; energy books under 3e-4 (measured 9e-5)."""
+    particles' own; e >= 0; energy books at round-off (helpers.MIDPOINT_BOOKS;
+    measured 3.3e-15)."""
     run = run_free_surface(intensity_W_cm2=6e12, length_um=150.0, t_end_ns=11.5)
     t, u = run.t_ns, run.u_rear_kms
     arrived = t[np.flatnonzero(u > 0.05)[0]]
@@ -486,7 +488,7 @@ def test_free_surface_after_the_two_wave_structure():
     assert 0.9 * RHO0 < rho[0] and rho[1] < 1.01 * max(p.rho_gcc for _, p in run.incoming)
     assert 0.9 < spacing[0] and spacing[1] < 1.1
     assert min(s["e_min"] for s in run.samples) >= 0.0
-    assert run.energy_error < 3e-4
+    assert run.energy_error < MIDPOINT_BOOKS
 
 
 # ------------------------------------------------------------ the coarsest D and the CFL limit
@@ -525,7 +527,7 @@ def test_coarsest_spacing_that_resolves_the_column(columns):
     and D = 1 um, the next coarser of D = 0.25, 0.5, 1, 2, 4 um, does not (its plastic particle
     velocity at 5 ns is 11.8 % low and its plastic front 2.6 um ahead at 8 ns: the front and the
     unloading behind it span too few particles; at 0.5 um: -5.8 % and 1.5 um); the deviation
-    shrinks as D does. Energy books under 3e-4 at D = 0.5 (measured 9.9e-5)."""
+    shrinks as D does. Energy books at round-off at D = 0.5 (helpers.MIDPOINT_BOOKS; measured 4e-16)."""
     fine = columns(**COLUMN_6E12, D_um=D_RESOLVED_UM)
     coarse = columns(**COLUMN_6E12, D_um=2 * D_RESOLVED_UM)
     dev_fine, dev_coarse = column_deviations(fine), column_deviations(coarse)
@@ -535,7 +537,7 @@ def test_coarsest_spacing_that_resolves_the_column(columns):
     assert resolves(dev_fine), dev_fine
     assert not resolves(dev_coarse), f"D = {2 * D_RESOLVED_UM} um resolves too: update D_RESOLVED_UM and the docs"
     assert abs(dev_fine["plastic_u_5ns_kms"]) < abs(dev_coarse["plastic_u_5ns_kms"])
-    assert fine.energy_error < 3e-4
+    assert fine.energy_error < MIDPOINT_BOOKS
 
 
 def test_cfl_at_its_accepted_maximum(columns):

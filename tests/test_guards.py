@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from conftest import use_runtime
+from helpers import HANG_S, MIDPOINT_BOOKS
 from tishock import io
 from tishock.io import scene_toml
 from tishock.run import CHECKPOINT, SceneRun, prepare_run_dir, resume_scene, run_scene
@@ -125,17 +126,17 @@ def test_kill_9_while_writing_keeps_the_previous_files_and_resumes(tmp_path, tar
     the checkpoint before it is intact and the run resumes from it to the uninterrupted result."""
     run = tmp_path / "run"
     proc = subprocess.run([sys.executable, "-c", KILLER, target, str(nth), *_cli_args(run)], capture_output=True,
-                          text=True, timeout=300)
+                          text=True, timeout=HANG_S)
     assert proc.returncode == -9, proc.stderr
     with np.load(run / CHECKPOINT) as ck:  # loads: not the half-written file
         assert float(ck["sim_t_ns"]) == pytest.approx(t_last_good)
     assert io.read_pvd(run) == []  # no frame was finished (output times 3 ns on)
     assert [p.name for p in run.rglob("*.vtu")] == []
     subprocess.run([sys.executable, "-m", "tishock.commands.cli", "run", "resume", str(run), "--arch", "cpu", "--no-render"],
-                   check=True, capture_output=True, timeout=300)
+                   check=True, capture_output=True, timeout=HANG_S)
     assert not list(run.rglob("*.tmp")), "stale temporary files left behind after the resume"
     ref = tmp_path / "ref"
-    subprocess.run([sys.executable, "-m", "tishock.commands.cli", *_cli_args(ref)], check=True, capture_output=True, timeout=300)
+    subprocess.run([sys.executable, "-m", "tishock.commands.cli", *_cli_args(ref)], check=True, capture_output=True, timeout=HANG_S)
     assert json.loads((run / "summary.json").read_text()) == json.loads((ref / "summary.json").read_text())
     assert [t for t, _ in io.read_pvd(run)] == [t for t, _ in io.read_pvd(ref)] == [3.0, 4.0]  # output, end state
 
@@ -145,6 +146,7 @@ def test_energy_and_momentum_books_of_a_diamond_run(f64, tmp_path):
     (6e12 W/cm^2, strength on, to 12 ns); the summary reports the drift."""
     sim = diamond.setup(dim=1, D_um=0.5, t_end_ns=12.0)
     books = run_scene(sim, tmp_path / "books", render=False, log=lambda *a: None)["books"]
+    print(f"books: energy {books['energy_error_rel']:.2e}, momentum {books['momentum_error_rel']:.2e}")
     assert books["piston_work"] > 0
-    assert abs(books["energy_error_rel"]) < 1e-3
+    assert abs(books["energy_error_rel"]) < MIDPOINT_BOOKS  # measured 2.3e-15
     assert abs(books["momentum_error_rel"]) < 1e-9

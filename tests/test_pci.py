@@ -201,7 +201,7 @@ def _exit_code(argv) -> int:
 
 def test_a_missing_run_folder_exits_2(tmp_path, capsys):
     assert _exit_code(["pci", str(tmp_path / "nowhere")]) == 2
-    assert "RUN_DIR=" in capsys.readouterr().err
+    assert "argument run_dir" in capsys.readouterr().err
 
 
 def test_flat_field_correction():

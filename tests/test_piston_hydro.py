@@ -4,6 +4,7 @@ conservation books."""
 import numpy as np
 import pytest
 
+from helpers import MIDPOINT_BOOKS
 from tishock import exact
 from tishock.scenarios import piston
 
@@ -61,7 +62,8 @@ def test_conservation_books(f64):
     dp = books["momentum"] - books0["momentum"]
     assert np.allclose(dp, books["piston_impulse"], rtol=1e-9)
     dE = books["energy"] - books0["energy"]
-    # the piston work is integrated with the same trapezoid weights as the state: the residual
-    # is the time-integration error of the two-stage scheme (measured 1e-4)
-    assert dE == pytest.approx(books["piston_work"], rel=3e-4)
+    print(f"books: energy {abs(dE / books['piston_work'] - 1):.2e}")
+    # the midpoint integrator books the kinetic energy's time error into e: the residual is
+    # round-off (measured 1.1e-16)
+    assert dE == pytest.approx(books["piston_work"], rel=MIDPOINT_BOOKS)
     assert books["piston_work"] > 0

@@ -9,6 +9,7 @@ import time
 import numpy as np
 import pytest
 
+from helpers import HANG_S
 from tishock import io
 from tishock.scenarios import piston
 from tishock.simulation import SolverOptions
@@ -80,12 +81,12 @@ def test_sigterm_leaves_a_valid_checkpoint_and_the_run_resumes(tmp_path):
     proc = subprocess.Popen(_cli("diamond-1d", *opts, "--out", str(run)), stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
     ck = run / "checkpoints" / "latest.npz"
-    deadline = time.time() + 120
-    while not ck.exists() and time.time() < deadline and proc.poll() is None:
+    deadline = time.monotonic() + HANG_S
+    while not ck.exists() and time.monotonic() < deadline and proc.poll() is None:
         time.sleep(0.05)
     assert ck.exists(), "no checkpoint was written"
     proc.send_signal(signal.SIGTERM)
-    _, err = proc.communicate(timeout=120)
+    _, err = proc.communicate(timeout=HANG_S)
     assert proc.returncode == 130, err
     assert "resume with" in err
     with np.load(ck) as data:

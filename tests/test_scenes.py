@@ -106,7 +106,9 @@ def test_1d_column_plastic_wave_against_table1(column):
     by u2 / (V2 - u2) times the relative change of u2 (1.9, 1.2, 0.75, 0.57 %), the momentum jump
     P2 - P1 = rho1 (V2 - u1)(u2 - u1) moves P2 by (1 - P1/P2) u2 / (u2 - u1) times it (5.0, 6.1,
     6.7, 7.3 %; no precursor at 3 ns). Measured at D = 0.2 um: rho -1.3, -0.9, -0.5, +0.4 %; P +1.2,
-    -0.4, -3.3, +5.5 % (D = 0.1 um: P +2.2, +2.2, -2.9, +5.1 %)."""
+    -0.4, -3.3, +5.5 % (D = 0.1 um: P +2.2, +2.2, -2.9, +5.1 %). The built-in drive was calibrated
+    on this column's 10 ns state and its vanishing time (tishock/commands/ablator.py): the 10 ns
+    row is not an independent check of the physics, the others are."""
     paper = paper_table1()
     waves = {w["t_ns"]: w for w in column.summary["waves"]}
     for t in (3.0, 5.0, 8.0, 10.0):
@@ -128,7 +130,8 @@ def test_1d_column_precursor_against_table1(column):
     unit of the digit Table 1 prints (measured at D = 0.2 um: 1.289, 19.12, 3.7636, 39.83). At 5 ns
     it has not settled at this D (rho 3.7654). At 12 ns no plastic wave is left, and behind the
     plateau lies its remnant, 1-2 % denser (u 1.35, rho 3.83, P 51 were reported as the precursor
-    before the plateau was cut there)."""
+    before the plateau was cut there). The drive was calibrated on the 10 ns state (not an
+    independent check there; tishock/commands/ablator.py)."""
     paper = paper_table1()
     half_digit = {"u_kms": 0.05, "V_kms": 0.5, "rho_gcc": 0.005, "P_GPa": 0.5}
     waves = {w["t_ns"]: w for w in column.summary["waves"]}
@@ -143,7 +146,9 @@ def test_1d_column_plastic_front_vanishes_between_10_and_12_ns(column):
     PHYSICS.md section 6; Table 1 has the wave at 10 ns, not at 12), here at 11.75 ns, within 0.25 ns
     of the D = 0.1 um run's 11.65 ns (the coarser front is caught later: +0.1 ns at D = 0.2, +0.2 at
     0.25, measured; the front is sampled every 0.1 ns). fronts.csv agrees: a plastic front at every
-    sample from its first until the vanishing time, none after, and the precursor still there."""
+    sample from its first until the vanishing time, none after, and the precursor still there. The
+    built-in drive was calibrated on this vanishing time (tishock/commands/ablator.py), so the
+    agreement with the experiment is not an independent check."""
     t_v = column.summary["plastic_vanishes_ns"]
     assert t_v is not None and 10.0 < t_v < 12.0
     assert t_v == pytest.approx(11.65, abs=0.25)

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from conftest import use_runtime
+from helpers import MIDPOINT_BOOKS
 from tishock import io, runtime
 from tishock.commands import cli
 
@@ -52,7 +53,8 @@ def test_a_run_of_any_end_time_writes_its_folder(tishock, tmp_path, dim, t_end_n
     assert entered == (t_end_ns > DRIVE_STARTS_NS)
     if entered:
         assert summary["note"] is None
-        assert abs(summary["books"]["energy_error_rel"]) < 1e-2
+        print(f"dim {dim}, t_end {t_end_ns}: energy books {summary['books']['energy_error_rel']:.2e}")
+        assert abs(summary["books"]["energy_error_rel"]) < MIDPOINT_BOOKS  # measured 1.6e-16 (1D), 5.8e-16 (2D)
     else:
         assert summary["note"] == (f"no wave has entered the sample yet by t = {t_end_ns:g} ns (the drive starts "
                                    f"to move the sample's face at {DRIVE_STARTS_NS:g} ns)")

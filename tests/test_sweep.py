@@ -12,6 +12,7 @@ from pathlib import Path
 
 import pytest
 
+from helpers import HANG_S
 from tishock.commands import sweep
 from tishock.io import scene_toml
 from tishock.scenarios.diamond import DiamondScene
@@ -117,10 +118,10 @@ def test_killed_sweep_resumes_without_rerunning_finished_runs(clean_sweep, tmp_p
     cmd = [sys.executable, "-m", "tishock.commands.cli", "sweep", str(base_file), *SET_ARGS, "--out", str(out), "--workers", "2"]
     proc = subprocess.Popen(cmd, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     table = out / "sweep.csv"
-    deadline = time.monotonic() + 120
+    deadline = time.monotonic() + HANG_S
     while not (table.exists() and len(table.read_text().splitlines()) >= 2):
         assert proc.poll() is None, "the sweep ended before any run finished"
-        assert time.monotonic() < deadline, "no run finished within 120 s"
+        assert time.monotonic() < deadline, f"no run finished within {HANG_S} s"
         time.sleep(0.1)
     os.killpg(proc.pid, signal.SIGKILL)  # the sweep, its Dask workers and their runs
     proc.wait()
@@ -128,7 +129,7 @@ def test_killed_sweep_resumes_without_rerunning_finished_runs(clean_sweep, tmp_p
     rows_at_kill = sweep.read_table(table)
     assert 1 <= len(rows_at_kill) < 4 and {r["name"] for r in rows_at_kill} <= set(finished)
 
-    again = subprocess.run(cmd + ["--resume"], capture_output=True, text=True, timeout=300)
+    again = subprocess.run(cmd + ["--resume"], capture_output=True, text=True, timeout=HANG_S)
     assert again.returncode == 0, again.stderr[-2000:]
     for name in finished:
         assert f"skipped {name}: finished in an earlier sweep" in again.stdout
@@ -146,7 +147,7 @@ def test_killed_sweep_resumes_without_rerunning_finished_runs(clean_sweep, tmp_p
         for key in ("V_elastic_kms", "u_elastic_kms", "V_plastic_5ns_kms", "V_plastic_7ns_kms", "steps"):
             assert r[key] == pytest.approx(ref[key], rel=1e-12), (r["name"], key)
 
-    refused = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    refused = subprocess.run(cmd, capture_output=True, text=True, timeout=HANG_S)
     assert refused.returncode == 2 and "--resume" in refused.stderr
 
 

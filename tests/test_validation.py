@@ -12,6 +12,7 @@ import sys
 import numpy as np
 import pytest
 
+from helpers import HANG_S
 from tishock import ablator, io, materials, runtime
 from tishock.commands import cli
 from tishock.scenarios import diamond
@@ -435,7 +436,7 @@ def test_cli_end_to_end_exit_code(tmp_path):
     scene.write_text("[scene]\nD_um = 0.5\npoisson = 0.5\n")
     out = tmp_path / "run"
     done = subprocess.run([sys.executable, "-m", "tishock.commands.cli", "run", "scene", str(scene), "--out", str(out),
-                           "--arch", "cpu"], capture_output=True, text=True, timeout=120)
+                           "--arch", "cpu"], capture_output=True, text=True, timeout=HANG_S)
     assert done.returncode == 2
     assert f"tishock: error: {scene}: poisson=0.5 is not allowed; it must be in (-1, 0.5)" in done.stderr
     assert "Traceback" not in done.stderr and not out.exists()
