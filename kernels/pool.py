@@ -53,13 +53,21 @@ def set_restart(restart) -> None:
     _restart = restart
 
 
+#: counts above this take finer capacity classes (2^(1/8) apart): a large run's memory matters
+#: more than a second compile, which a process rarely needs at that size
+FINE_ABOVE = 1 << 17
+
+
 def capacity_class(n: int, smallest: int = 1) -> int:
     """The capacity a solver for n items is built with: the next of smallest * 2^(k/2), k = 0, 1,
-    ... at or above n (at most 41 % above it, 19 % on average)."""
+    ... at or above n (at most 41 % above it, 19 % on average), and above FINE_ABOVE the next of
+    2^(k/8) (at most 9 % above it)."""
     if n <= smallest:
         return int(smallest)
-    k = math.ceil(2.0 * math.log2(n / smallest) - 1e-12)
-    return max(int(n), int(math.ceil(smallest * 2.0 ** (k / 2.0))))
+    steps = 8.0 if n > FINE_ABOVE else 2.0
+    base = FINE_ABOVE if n > FINE_ABOVE else smallest
+    k = math.ceil(steps * math.log2(n / base) - 1e-12)
+    return max(int(n), int(math.ceil(base * 2.0 ** (k / steps))))
 
 
 def _same_start() -> None:

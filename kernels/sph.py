@@ -822,22 +822,34 @@ class ContactSPH:
                 sn_i, sn_j = riemann.characteristic_states(un_i, un_j, sn_i, sn_j, own.Z, Zj, e.dot(dU_i), e.dot(nb.dU),
                                                            e.dot(dsig_i @ e), e.dot(nb.dsig @ e))
         un, sn = riemann.contact_state(un_i, un_j, sn_i, sn_j, own.Z, Zj)
+        tv, ut_i, ut_j, Ztj, ut, st, sheared = self.tangential_sides(e, own, nb, j)
+        if sheared:
+            st_i, st_j = tv.dot(own.sig @ e), tv.dot(nb.sig @ e)
+            if ti.static(self.second):
+                if second:
+                    st_i, st_j = riemann.characteristic_states(ut_i, ut_j, st_i, st_j, own.Zt, Ztj, tv.dot(dU_i),
+                                                               tv.dot(nb.dU), tv.dot(dsig_i @ e), tv.dot(nb.dsig @ e))
+            ut, st = riemann.contact_state(ut_i, ut_j, st_i, st_j, own.Zt, Ztj)
+        return un, sn, ut, st, second
+
+    @ti.func
+    def tangential_sides(self, e, own, nb, j):
+        """The tangential problem's two sides (2D): the tangent t = (-e_y, e_x), u_t of i and j,
+        j's shear impedance, the contact state without shear (the pair-average u_t, s_t = 0) and
+        whether the problem is solved (``sheared``: with strength, where a side has shear
+        impedance). In 1D all zero and not sheared."""
+        tv = ti.Vector.zero(self.real, self.dim)
+        ut_i, ut_j, Ztj = ti.cast(0.0, self.real), ti.cast(0.0, self.real), ti.cast(0.0, self.real)
         ut, st = ti.cast(0.0, self.real), ti.cast(0.0, self.real)
+        sheared = False
         if ti.static(self.dim == 2):
             tv = ti.Vector([-e[1], e[0]])
             ut_i, ut_j = own.U.dot(tv), nb.U.dot(tv)
             ut = 0.5 * (ut_i + ut_j)
             if ti.static(self.cfg.strength):
                 Ztj = self.s.Zt[j]
-                if own.Zt + Ztj > 0.0:
-                    st_i, st_j = tv.dot(own.sig @ e), tv.dot(nb.sig @ e)
-                    if ti.static(self.second):
-                        if second:
-                            st_i, st_j = riemann.characteristic_states(ut_i, ut_j, st_i, st_j, own.Zt, Ztj, tv.dot(dU_i),
-                                                                       tv.dot(nb.dU), tv.dot(dsig_i @ e),
-                                                                       tv.dot(nb.dsig @ e))
-                    ut, st = riemann.contact_state(ut_i, ut_j, st_i, st_j, own.Zt, Ztj)
-        return un, sn, ut, st, second
+                sheared = own.Zt + Ztj > 0.0
+        return tv, ut_i, ut_j, Ztj, ut, st, sheared
 
     @ti.func
     def stick_wall_contact(self, i, j, e, nb, own):
@@ -853,16 +865,10 @@ class ContactSPH:
             s_wall = -self.drive_col_P[ti.max(self.s.drive[i], self.s.drive[j], 0)]
         un, sn = riemann.contact_state_wall(own.U.dot(e), nb.U.dot(e), e.dot(own.sig @ e), e.dot(nb.sig @ e), own.Z, Zj,
                                             own.wall, wall_j, self.traction_drive, s_wall)
-        ut, st = ti.cast(0.0, self.real), ti.cast(0.0, self.real)
-        if ti.static(self.dim == 2):
-            tv = ti.Vector([-e[1], e[0]])
-            ut_i, ut_j = own.U.dot(tv), nb.U.dot(tv)
-            ut = 0.5 * (ut_i + ut_j)
-            if ti.static(self.cfg.strength):
-                Ztj = self.s.Zt[j]
-                if own.Zt + Ztj > 0.0:
-                    ut, st = riemann.contact_state_wall(ut_i, ut_j, tv.dot(own.sig @ e), tv.dot(nb.sig @ e), own.Zt, Ztj,
-                                                        own.wall, wall_j, self.traction_drive, 0.0, False)
+        tv, ut_i, ut_j, Ztj, ut, st, sheared = self.tangential_sides(e, own, nb, j)
+        if sheared:
+            ut, st = riemann.contact_state_wall(ut_i, ut_j, tv.dot(own.sig @ e), tv.dot(nb.sig @ e), own.Zt, Ztj,
+                                                own.wall, wall_j, self.traction_drive, 0.0, False)
         return un, sn, ut, st
 
     @ti.func

@@ -2,6 +2,7 @@
 6e12 W/cm^2 profile has the features the paper states)."""
 
 import numpy as np
+import pytest
 
 from tishock import ablator, io
 from tishock.ablator import SHIPPED_TABLE
@@ -20,11 +21,20 @@ def test_shipped_table_records_its_inputs_and_the_paper_intensities():
         assert f"{k} = {v}" in text
 
 
-def test_generator_reproduces_the_shipped_table(f64):
-    """Same inputs, same numbers (the lowest intensity: its run is the cheapest)."""
+@pytest.mark.parametrize("I_W_cm2", [1e11, 6e12])
+def test_generator_reproduces_the_shipped_table(f64, I_W_cm2):
+    """Same inputs, same numbers: the lowest intensity (its run is the cheapest) and 6e12 W/cm^2,
+    the profile every validation runs on. The table was made on another machine; regenerated on
+    this project's 2-core machine it differs by at most 1.8e-12 km/s (1e11) and 1.2e-10 km/s
+    (6e12, relative 1.2e-10): the spread of another CPU's last digits through the ablator run.
+    The bound, 1e-6 km/s and 1e-6 relative, is 1e4 times that spread and far below any physical
+    difference (the 6e12 peak is 5.9 km/s). The drive was calibrated on the 1D column's 10 ns
+    state and vanishing time (tishock/commands/ablator.py): this checks that the table is what
+    its recorded inputs give, not that it is right."""
     table = shipped()
-    t, v = interface_history(1e11)
-    k = int(np.argmin(np.abs(table.I_W_cm2 - 1e11)))
+    t, v = interface_history(I_W_cm2)
+    k = int(np.argmin(np.abs(table.I_W_cm2 - I_W_cm2)))
+    print(f"{I_W_cm2:g}: max |dv| {np.abs(v - table.v_kms[k]).max():.2e} km/s")
     assert np.allclose(t, table.t_ns[k], atol=1e-9)
     assert np.allclose(v, table.v_kms[k], rtol=1e-6, atol=1e-6)
 

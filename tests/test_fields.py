@@ -61,10 +61,13 @@ def test_a_simulation_reuses_the_solver_of_one_that_ended(f64):
     assert with_other_switches.solver is not solver
 
 
-def test_capacity_classes_are_at_most_41_percent_above_the_count():
-    from tishock.kernels.pool import capacity_class
+def test_capacity_classes_are_at_most_41_percent_above_the_count_and_9_percent_for_large_runs():
+    from tishock.kernels.pool import FINE_ABOVE, capacity_class
 
-    for n in (1, 2, 3, 1000, 1025, 151_200, 1_224_000):
+    for n in (1, 2, 3, 1000, 1025, 40_000, FINE_ABOVE):
         c = capacity_class(n, 1024)
         assert max(n, 1024) <= c <= 1.4143 * max(n, 1024)
+    for n in (FINE_ABOVE + 1, 151_200, 1_224_000):
+        assert n <= capacity_class(n, 1024) <= 1.0906 * n
     assert capacity_class(1024, 1024) == 1024 and capacity_class(2048, 1024) == 2048
+    assert len({capacity_class(n, 1024) for n in range(1025, 2049)}) == 2  # a class serves many counts

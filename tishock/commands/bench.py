@@ -67,11 +67,13 @@ def bench_case(n: int, precision: str, threads: int | None, arch: str = "cpu", s
         sim.step()
         times.append(time.perf_counter() - t)
     per_step = statistics.median(times)
-    grid_bytes = 4 * (2 * sim.n + 3 * sim.grid.capacity)
+    # device bytes per live particle: the state's and the grid's fields as allocated (capacity
+    # classes: tishock.kernels.pool), over the particles they hold
+    grid_bytes = 4 * (2 * sim.grid.particle_capacity + 3 * sim.grid.capacity)
     row = {"n": sim.n, "precision": precision, "threads": rt.threads, "arch": rt.arch, "tension": tension,
            "integrator": scene.integrator, "reconstruction": scene.reconstruction, "particle_steps_per_s": sim.n / per_step, "step_s_median": per_step,
            "step_s_min": min(times), "compile_s": compile_s,
-           "bytes_per_particle": sim.state.bytes_per_particle() + grid_bytes / sim.n}
+           "bytes_per_particle": (sim.state.bytes_per_particle() * sim.state.capacity + grid_bytes) / sim.n}
     sim.close()
     return row
 
