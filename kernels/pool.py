@@ -104,9 +104,9 @@ def take(switches, real, n: int, grid_capacity: int, drive_shape: tuple[int, int
         _same_start()
     _built += 1
     capacity = capacity_class(n, MIN_CAPACITY)
-    # cells are cheap (20 bytes): room for twice as many as particles, so that every scene of the
-    # capacity class fits (a lattice at h = 1.2 D puts 2.5^dim particles in a cell)
-    cells = capacity_class(max(grid_capacity, 2 * capacity), 256)
+    # cells are cheap (12 bytes): room for as many as particles, so that every scene of the
+    # capacity class fits (a lattice at h = 1.2 D puts 2.5^dim particles in a cell of 2.52 D)
+    cells = capacity_class(max(grid_capacity, capacity), 256)
     solver = ContactSPH(switches, real, capacity, cells,
                         (capacity_class(drive_shape[0]), capacity_class(drive_shape[1], 2)))
     _lent.add(id(solver))

@@ -73,14 +73,27 @@ class ParticleState:
         self.n_live = self._fields.field(ti.i32)
         self._fields.finalize()
         self.field_names = tuple(names)
+        self._used = False  # fresh fields are zero
         self.resize(n)
 
     def resize(self, n: int) -> None:
-        """Hold n particles (at most the capacity) from now on; their values are uploaded next."""
+        """Hold n particles (at most the capacity) from now on, every value zero until uploaded
+        (a state used before is cleared: a reused solver starts as a new one would)."""
         if not 0 < int(n) <= self.capacity:
             raise ValueError(f"n={n!r} particles is not allowed in a state of capacity {self.capacity}")
+        if self._used:
+            self._clear()
+        self._used = True
         self.n = int(n)
         self.n_live[None] = self.n
+
+    @ti.kernel
+    def _clear(self):
+        """Every particle field zero (one kernel, not an upload per field)."""
+        for i in range(self.capacity):
+            for name in ti.static(self.field_names):
+                f = ti.static(getattr(self, name))
+                f[i] = ti.zero(f[i])
 
     def evolved_names(self) -> list[str]:
         """The fields the step loop evolves (what a checkpoint holds to continue bit for bit)."""

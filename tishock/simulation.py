@@ -225,20 +225,9 @@ class Simulation:
                          self.mirror_x, eos_params, str_params, limits, drive.values, drive.t0_ns, drive.dt_ns, probe)
         self.state = self.solver.s
         arrays = dict(x=p.x, U=p.U, rho=p.rho, e=p.e, mass=p.mass, mat=p.mat, drive=p.drive, kn=np.ones(self.n))
-        zero = {k: np.zeros(self.n) for k in ("x_n", "U_n", "dU", "rho_n", "e_n", "de", "theta_dot", "P", "cl", "D",
-                                             "kn_next")}
-        zero.update(x_n=np.zeros_like(p.x), U_n=np.zeros_like(p.U), dU=np.zeros_like(p.U))
         if self.strength:
-            zero.update(S=np.zeros((self.n, self.state.n_S)), S_n=np.zeros((self.n, self.state.n_S)),
-                        dS=np.zeros((self.n, self.state.n_S)), Zt=np.zeros(self.n))
-        if self.state.artificial_stress:
-            zero.update(kf=np.zeros(self.n), kf_next=np.zeros(self.n))
-        if self.state.spall:
-            zero.update(failed=np.zeros(self.n, dtype=np.int32))
-        if self.state.gradients:
-            zero.update(gU=np.zeros((self.n, self.dim, self.dim)),
-                        gsig=np.zeros((self.n, self.state.n_S, self.dim)))
-        self.state.upload({**zero, **arrays})
+            arrays["S"] = np.zeros((self.n, self.state.n_S))
+        self.state.upload(arrays)  # (every other field starts at zero: ParticleState.resize)
         self.grid = self.solver.grid
         self.grid.configure(lo, hi, cell0)
 
