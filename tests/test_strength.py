@@ -104,6 +104,9 @@ CASES = {
 }
 
 
+#: second order's own tolerance where it is tighter than first order's (measured below, with a margin)
+SECOND_ORDER_TOL = {"aluminium": 0.003}
+
 SCHEMES = [(case, "first") for case in sorted(CASES)] + [
     # second order (issue 15), measured: aluminium at most 0.11 % (P2 +0.109 %, V2 -0.107 %; u1
     # +0.07 % where first order is 1.8 % off); diamond's precursor ends above the HEL, u1 +0.26 %,
@@ -118,6 +121,8 @@ SCHEMES = [(case, "first") for case in sorted(CASES)] + [
 @pytest.mark.parametrize("case, reconstruction", SCHEMES)
 def test_two_waves_against_the_exact_elastic_plastic_solution(f64, case, reconstruction):
     name, u_p, length, D, t_end, tol = CASES[case]
+    if reconstruction == "second":
+        tol = SECOND_ORDER_TOL.get(case, tol)
     mat = M.get(name)
     ex = exact.elastic_plastic_piston(mat, u_p)
     assert ex.precursor is not None and ex.plastic is not None
