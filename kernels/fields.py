@@ -20,8 +20,6 @@ import taichi as ti
 
 #: bumped by every Taichi start (tishock.runtime.init): a tree of an earlier start is gone already
 _generation = 0
-
-
 #: the finalized sets of this start whose tree is not destroyed yet
 _live: "weakref.WeakSet[FieldSet]" = weakref.WeakSet()
 

@@ -35,15 +35,14 @@ _BLOCK = 256
 class CellGrid:
     """Uniform cells of side >= the largest kernel support, over a box that covers the particles.
 
-    dim: 1 or 2. n_particles: the particles it sorts (and at most ever holds, unless
-    ``particle_capacity`` is larger). periodic_x: period along axis 0 (None: not periodic; a
-    periodic grid stays periodic, its period may change with :meth:`reset`). capacity: the number
-    of cells allocated (fixed for the life of the grid).
+    dim: 1 or 2. n_particles: the particles it can sort (:meth:`reset` may take fewer).
+    periodic_x: period along axis 0 (None: not periodic; a periodic grid stays periodic, its period
+    may change with :meth:`reset`). capacity: the number of cells allocated (fixed for the life of
+    the grid).
     """
 
-    def __init__(self, n_particles: int, dim: int, capacity: int, real, periodic_x: float | None = None,
-                 particle_capacity: int | None = None):
-        self.particle_capacity = max(int(n_particles), int(particle_capacity or 0))
+    def __init__(self, n_particles: int, dim: int, capacity: int, real, periodic_x: float | None = None):
+        self.particle_capacity = int(n_particles)
         self.dim = dim
         self.capacity = int(capacity)
         self.periodic = periodic_x is not None

@@ -43,7 +43,6 @@ _free: list = []  # solvers handed back, least recently used first
 _lent: set = set()  # ids of the solvers lent out now
 _generation = -1  # the Taichi start the pool's solvers belong to
 _built = 0  # solvers built since Taichi started (each compiles its kernels, or loads them from the cache)
-_restarts = 0  # Taichi restarts the pool asked for (over the process's life)
 _restart = None  # restarts Taichi as it was last started (set by tishock.runtime)
 
 
@@ -85,9 +84,9 @@ def take(switches, real, n: int, grid_capacity: int, drive_shape: tuple[int, int
     handed back, else a new one (whose kernels compile as it first runs)."""
     from .sph import ContactSPH
 
-    global _built, _restarts
+    global _built
     _same_start()
-    key = (switches, real, len(switches.eos_kinds))
+    key = (switches, real)
     drive_shape = (int(drive_shape[0]), max(int(drive_shape[1]), 2))
     for attempt in range(2):
         fitting = [s for s in _free if s.key == key and s.fits(n, grid_capacity, drive_shape)]
@@ -99,7 +98,6 @@ def take(switches, real, n: int, grid_capacity: int, drive_shape: tuple[int, int
         if attempt == 0:
             gc.collect()  # a simulation dropped in a reference cycle hands its solver back when collected
     if _restart is not None and _built and not _lent and fields.live_sets() == FIELD_SETS_PER_SOLVER * len(_free):
-        _restarts += 1
         _restart()  # (a new generation: the free solvers go with it)
         _same_start()
     _built += 1
@@ -130,11 +128,6 @@ def built() -> int:
     (or loaded from the offline cache)."""
     _same_start()
     return _built
-
-
-def restarts() -> int:
-    """The Taichi restarts the pool asked for in this process."""
-    return _restarts
 
 
 def free() -> int:

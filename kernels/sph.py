@@ -266,7 +266,7 @@ class ContactSPH:
         self.period = fs.field(real)  # the period along x
         fs.finalize()
         self.grid = CellGrid(self.capacity, self.dim, grid_capacity, real, 0.0 if config.periodic else None)
-        self.key = (config, real, self.n_mat)
+        self.key = (config, real)  # what the pool matches a scene by
         mat = ti.types.matrix(self.dim, self.dim, real)
         vec = ti.types.vector(self.dim, real)
         gsig = ti.types.matrix(self.s.n_S, self.dim, real)

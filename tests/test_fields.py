@@ -61,6 +61,39 @@ def test_a_simulation_reuses_the_solver_of_one_that_ended(f64):
     assert with_other_switches.solver is not solver
 
 
+def test_a_solver_built_with_nothing_alive_gets_the_field_ids_of_a_fresh_start(f64):
+    """Taichi's offline cache knows a kernel by its fields' ids: a solver the pool has to build
+    while no simulation is alive is built right after a restart, so the same switches get the same
+    ids however many simulations of other kinds came before, and another process finds their
+    kernels cached. Built while another simulation is alive, it is not (no restart)."""
+    from tishock import runtime
+    from tishock.kernels import fields, pool
+
+    mat = get("diamond")
+    rt = runtime.current()
+    runtime.init("cpu", rt.precision, rt.threads)  # a fresh start: no solver kept from earlier tests
+
+    def build(**kw):
+        return piston.setup(mat, u_p_kms=1.0, length_um=5.0, D_um=0.5, **kw)
+
+    hydro = build(strength=None)
+    ids = _field_ids(hydro)
+    hydro.close()
+    start = fields.generation()
+    build().close()  # another kind: a restart, then its own solver
+    assert fields.generation() == start + 1
+    again = build(strength=None)  # hydro's solver went with the restart: built after one more
+    assert fields.generation() == start + 2 and _field_ids(again) == ids
+    beside = build()  # `again` is alive: no restart, new ids
+    assert fields.generation() == start + 2 and _field_ids(beside) != ids
+    assert pool.built() == 2
+
+
+def _field_ids(sim) -> tuple[int, int]:
+    """The ids Taichi's offline cache keys the rates kernel by: the first and the last field's."""
+    return sim.state.x.snode.ptr.id, sim.state.P.snode.ptr.id
+
+
 def test_capacity_classes_are_at_most_41_percent_above_the_count_and_9_percent_for_large_runs():
     from tishock.kernels.pool import FINE_ABOVE, capacity_class
 

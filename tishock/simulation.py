@@ -67,11 +67,11 @@ class SolverOptions:
         """The kernels' compile-time choices for these options and a scene's dimension, materials,
         drive and boundaries (tishock.kernels.sph.KernelSwitches)."""
         return sph.KernelSwitches(dim=dim, eos_kinds=tuple(m.eos.kind for m in materials),
-                              strength=any(m.has_strength for m in materials), continuity=self.continuity,
-                              drive_mode=drive_mode, artificial_stress=self.artificial_stress > 0,
-                              spall=any(m.spall_GPa is not None for m in materials),
-                              reconstruction=self.reconstruction, piston_contact=self.piston_contact,
-                              periodic=periodic, mirror=mirror)
+                                  strength=any(m.has_strength for m in materials), continuity=self.continuity,
+                                  drive_mode=drive_mode, artificial_stress=self.artificial_stress > 0,
+                                  spall=any(m.spall_GPa is not None for m in materials),
+                                  reconstruction=self.reconstruction, piston_contact=self.piston_contact,
+                                  periodic=periodic, mirror=mirror)
 
 
 @dataclass(frozen=True)
