@@ -101,6 +101,29 @@ only under a tensile mean stress) fails (no deviator, no shear modulus, P >= 0);
 failed particle that would pull opens (no traction, volume change or work across it), and a
 contact with a side without shear modulus slips (no tangential strain from it).
 
+Axisymmetric geometry (``geometry = "rz"``, 2D: x = r from the axis, y = z along the drive;
+PHYSICS.md section 10). A particle is a ring of mass m = 2 pi r rho A (A its area in the r-z
+plane). Spheral's area-weighted form (LLNL Spheral, src/SPH/SolidSPHRZ.cc): the pair loop is the
+planar one on the area masses m~ = m/(2 pi r) = rho A (``plane_mass``; each contact is the planar
+Riemann problem along e_ij in the r-z plane), and the hoop terms enter as local sources
+(``hoop_terms``): a_r += (S_rr - S_tt)/(rho r), a_z += S_rz/(rho r), theta_dot += U_r/r,
+de += sigma_tt U_r/(rho r), the hoop rate in the deviator's trace, and S_tt = -(S_rr + S_zz) in
+the von Mises invariant and the spall criterion (where plane strain has its S_zz). The axis is
+the symmetry plane x = a = 0: mirror images (U_r and S_rz reversed) give U*_r = 0 on it. 1/r is
+1/r_eff, r_eff = max(r, (AXIS_FLOOR^2 m/(2 pi rho))^(1/3)): a particle nearer the axis than
+AXIS_FLOOR of its own spacing is taken at that distance (a length of the particle's own, where
+Spheral's r/(r^2 + 0.25 h) adds a length to a length squared), and one that would cross the
+axis is reflected (position and U_r), as its image would come in. Why this form: a uniform stress
+with sigma_rr = sigma_tt stays at rest to round-off (the planar sums vanish on the lattice, the
+sources vanish), and the rates of a linear velocity field are exact (B-corrected L), axis rows
+included (tests/test_rz.py). What it conserves: each pair's exchange is antisymmetric in the
+area-weighted sums (sum m~ U and sum m~ (e + U^2/2) change only by the sources); the ring totals
+sum m U_z and sum m (e + U^2/2) are not conserved to round-off (a pair weighs r_i and r_j
+differently), and their drift is measured (docs/rz.md). Rublev's conservative form (arXiv:
+2507.05927: pair forces weighted by r* = (r_i + r_j)/2, only -sigma_tt/(rho r) local) conserves
+them, but its pair sum of a uniform stress is sigma B e_r, not sigma e_r (tr B/2 = 0.991 on the
+lattice), so a uniform stress does not stay at rest.
+
 Piston particles (drive >= 0) move with a prescribed velocity along the shock axis, taken from a
 table v[column, k] sampled uniformly in time (or set so that the piston applies a prescribed
 pressure, see :meth:`ContactSPH._apply_drive`), and act on the sample as a moving rigid wall: a
@@ -121,6 +144,7 @@ image in the face (:meth:`ContactSPH.slip_wall_contact`), while its velocity sta
 """
 
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -177,6 +201,15 @@ SAMPLE_PAIR, WALL_PAIR, PISTON_PAIR = 0, 1, 2
 #: the contact states: the two particles' own ("first" order) or extrapolated to the contact ("second")
 RECONSTRUCTIONS = ("first", "second")
 
+#: the 2D geometries: "planar" (plane strain, x-y) or "rz" (axisymmetric about the axis x = 0:
+#: x = r, y = z, particles are rings; module docstring)
+GEOMETRIES = ("planar", "rz")
+
+#: rz: a particle nearer the axis than AXIS_FLOOR times its own spacing is taken at that distance
+#: (in its area mass and its hoop terms): r_eff = max(r, (AXIS_FLOOR^2 m / (2 pi rho))^(1/3)), the
+#: distance at which r = AXIS_FLOOR sqrt(A) with its area A = m/(2 pi r rho) (:meth:`ContactSPH.axis_distance`)
+AXIS_FLOOR = 0.1
+
 #: the sample's contact with the piston layer along the driven face (2D with strength): "stick"
 #: (the piston holds the face: no slip) or "slip" (no shear traction: the ablator is a fluid)
 PISTON_CONTACTS = ("stick", "slip")
@@ -201,6 +234,7 @@ class KernelSwitches:
     piston_contact: str  # 2D, along the driven face: "stick" (no slip) or "slip" (free slip, mirror image)
     periodic: bool  # periodic along x (2D)
     mirror: bool  # symmetry planes x = a, b bound the domain (2D)
+    geometry: str  # 2D: "planar" (plane strain) or "rz" (axisymmetric about x = 0, the plane a); 1D: "planar"
 
     def __post_init__(self):
         for kind in self.eos_kinds:
@@ -211,6 +245,10 @@ class KernelSwitches:
                              f"{', '.join(RECONSTRUCTIONS)}")
         if (self.mirror or self.periodic) and self.dim != 2 or (self.mirror and self.periodic):
             raise ValueError("periodic_x and mirror_x (symmetry planes) are only allowed in 2D, and not together")
+        if self.geometry not in GEOMETRIES:
+            raise ValueError(f"geometry={self.geometry!r} is not allowed; choose one of {', '.join(GEOMETRIES)}")
+        if self.geometry == "rz" and not (self.dim == 2 and self.mirror):
+            raise ValueError("geometry 'rz' needs 2D and the axis as a symmetry plane (mirror)")
         if self.dim == 1 and self.piston_contact != "stick":  # one face in 1D: the same kernels
             object.__setattr__(self, "piston_contact", "stick")
 
@@ -229,13 +267,14 @@ class ContactSPH:
         self.real = real
         self.n_mat = len(config.eos_kinds)
         self.periodic, self.mirror = config.periodic, config.mirror
+        self.rz = config.geometry == "rz"
         self.axis = config.dim - 1  # the shock (piston) direction: x in 1D, y in 2D
         self.traction_drive = config.drive_mode == "pressure"
         # the free-slip face's own contact (a pressure drive's wall already carries no shear)
         self.slip_face = (config.piston_contact == "slip" and self.dim == 2 and config.strength
                           and not self.traction_drive)
         self.s = ParticleState(capacity, config.dim, real, config.strength, config.artificial_stress, config.spall,
-                               gradients=self.second)
+                               gradients=self.second, rz=self.rz)
         self.capacity = self.s.capacity
         self.drive_capacity = tuple(int(k) for k in drive_capacity)
         cols = self.drive_capacity[0]
@@ -403,9 +442,26 @@ class ContactSPH:
         return P, c2
 
     @ti.func
+    def plane_mass(self, j):
+        """The mass the pair sums weigh particle j by: its own, or in rz its ring's per radian and
+        unit radius, m/(2 pi r_eff) = rho A (A its area in the r-z plane; Spheral's area-weighted
+        form, module docstring), set by the state check."""
+        m = self.s.mass[j]
+        if ti.static(self.rz):
+            m = self.s.area_mass[j]
+        return m
+
+    @ti.func
+    def axis_distance(self, i):
+        """rz: r_eff = max(r, (AXIS_FLOOR^2 m / (2 pi rho))^(1/3)), the particle's distance from the
+        axis, at least AXIS_FLOOR times its own spacing sqrt(A) (A = m/(2 pi r_eff rho) there)."""
+        floor = ti.pow(AXIS_FLOOR * AXIS_FLOOR * self.s.mass[i] / (2.0 * math.pi * self.s.rho[i]), 1.0 / 3.0)
+        return ti.max(self.s.x[i][0], floor)
+
+    @ti.func
     def spacing(self, i):
-        """D_i = (m_i/rho_i)^(1/dim): the particle's own length scale."""
-        V = self.s.mass[i] / self.s.rho[i]
+        """D_i = (V_i)^(1/dim), V = m_i/rho_i (rz: the area A = m~_i/rho_i): the particle's own length scale."""
+        V = self.plane_mass(i) / self.s.rho[i]
         D = V
         if ti.static(self.dim == 2):
             D = ti.sqrt(V)
@@ -441,6 +497,8 @@ class ContactSPH:
                 self.s.Zt[i] = ti.sqrt(rho * G)
                 cl2 += 4.0 / 3.0 * G / rho
             self.s.cl[i] = ti.sqrt(cl2)
+            if ti.static(self.rz):
+                self.s.area_mass[i] = self.s.mass[i] / (2.0 * math.pi * self.axis_distance(i))
             D = self.spacing(i)
             self.s.D[i] = D
             ti.atomic_max(self.D_max[None], D)
@@ -574,15 +632,46 @@ class ContactSPH:
                 self.s.gsig[i] = self.range_limited(self.corrected_gradient(acc_S, acc_Bs),
                                                     self.stress_components(own.sig), sig_lo, sig_hi, r_max)
             else:
-                self.s.dU[i] = 2.0 / own.rho * acc_U
-                self.s.de[i] = 2.0 / own.rho * acc_e
+                dU = 2.0 / own.rho * acc_U
+                de = 2.0 / own.rho * acc_e
                 L = 2.0 * self.corrected_gradient(acc_L, acc_B)
-                self.s.theta_dot[i] = L.trace()
+                theta_dot = L.trace()
+                D_tt = ti.cast(0.0, self.real)
+                if ti.static(self.rz):
+                    D_tt, a_hoop, de_hoop = self.hoop_terms(i, own)
+                    dU += a_hoop
+                    de += de_hoop
+                    theta_dot += D_tt
+                self.s.dU[i] = dU
+                self.s.de[i] = de
+                self.s.theta_dot[i] = theta_dot
                 self.s.kn_next[i] = acc_B.trace() / self.dim
                 if ti.static(self.cfg.artificial_stress):
                     self.s.kf_next[i] = acc_F / ti.max(acc_B.trace(), 1e-30)
                 if ti.static(self.cfg.strength):
-                    self.s.dS[i] = self.deviator_rate(i, L)
+                    self.s.dS[i] = self.deviator_rate(i, L, D_tt)
+
+    @ti.func
+    def hoop_terms(self, i, own):
+        """rz: the hoop strain rate D_tt = U_r/r and the local sources of the area-weighted form
+        (Spheral, SolidSPHRZ; PHYSICS.md section 10), added to the planar pair sums:
+
+            a_r += (S_rr - S_tt)/(rho r),  a_z += S_rz/(rho r)     (the pressure cancels)
+            de  += sigma_tt D_tt / rho,     sigma_tt = -P + S_tt,  S_tt = -(S_rr + S_zz)
+            theta_dot += D_tt                                     (d ln rho/dt = -div U)
+
+        with 1/r = 1/r_eff (:meth:`axis_distance`, the area mass's own). Returns (D_tt, a, de)."""
+        inv_r = 2.0 * math.pi * self.s.area_mass[i] / self.s.mass[i]
+        D_tt = own.U[0] * inv_r
+        sig_tt = -self.s.P[i]
+        a = ti.Vector.zero(self.real, self.dim)
+        if ti.static(self.cfg.strength):
+            S = self.s.S[i]
+            S_tt = -(S[0] + S[1])
+            sig_tt += S_tt
+            a[0] = (S[0] - S_tt) * inv_r / own.rho
+            a[1] = S[2] * inv_r / own.rho
+        return D_tt, a, sig_tt * D_tt / own.rho
 
     @ti.func
     def zero_outputs(self, i, gradients: ti.template()):
@@ -710,7 +799,7 @@ class ContactSPH:
         h = self.half_h_factor[None] * (own.D + self.s.D[j])
         if r < smoothing.SUPPORT * h and r > 0.0:
             e = d / r
-            w = self.s.mass[j] / self.s.rho[j] * smoothing.cubic_spline_dwdr_abs(r, h, self.dim)
+            w = self.plane_mass(j) / self.s.rho[j] * smoothing.cubic_spline_dwdr_abs(r, h, self.dim)
             dB = (w * r) * e.outer_product(e)
             dL = w * (nb.U - own.U).outer_product(e)
             if self.s.drive[j] < 0:
@@ -767,7 +856,7 @@ class ContactSPH:
         inside = r < smoothing.SUPPORT * h and r > 0.0
         if inside:
             e = d / r
-            w = self.s.mass[j] / self.s.rho[j] * smoothing.cubic_spline_dwdr_abs(r, h, self.dim)
+            w = self.plane_mass(j) / self.s.rho[j] * smoothing.cubic_spline_dwdr_abs(r, h, self.dim)
         return inside, r, h, e, w
 
     @ti.func
@@ -1030,9 +1119,12 @@ class ContactSPH:
         return out
 
     @ti.func
-    def deviator_rate(self, i, L):
+    def deviator_rate(self, i, L, D_tt):
         """Hooke's law with the Jaumann rate: dS/dt = 2G (eps_dot - tr(eps_dot) I/3) + W S - S W,
-        eps_dot = (L + L^T)/2, W = (L - L^T)/2 (uniaxial strain in 1D, plane strain in 2D)."""
+        eps_dot = (L + L^T)/2, W = (L - L^T)/2 (uniaxial strain in 1D, plane strain in 2D; in rz
+        the trace takes the hoop rate D_tt too, and S_tt = -(S_rr + S_zz) follows from the
+        others as plane strain's S_zz does: dS_tt/dt = 2G (D_tt - tr/3), unrotated by the
+        in-plane spin)."""
         G = self.s.Zt[i] * self.s.Zt[i] / self.s.rho[i]
         out = ti.Vector.zero(self.real, self.s.n_S)
         if ti.static(self.dim == 1):
@@ -1040,6 +1132,8 @@ class ContactSPH:
         else:
             S = self.s.S[i]
             tr = L[0, 0] + L[1, 1]
+            if ti.static(self.rz):
+                tr += D_tt
             rxx, ryy, rxy = strength_formulas.jaumann_rotation_plane(S[0], S[1], S[2], 0.5 * (L[0, 1] - L[1, 0]))
             out[0] = 2.0 * G * (L[0, 0] - tr / 3.0) + rxx
             out[1] = 2.0 * G * (L[1, 1] - tr / 3.0) + ryy
@@ -1089,13 +1183,21 @@ class ContactSPH:
             if ti.static(self.periodic):
                 L = self.period[None]
                 x[0] -= L * ti.floor(x[0] / L)
+            crossed = False
+            if ti.static(self.rz):  # a ring cannot pass the axis: it comes back as its image would
+                crossed = x[0] < 0.0
+                x[0] = ti.abs(x[0])
             self.s.x[i] = x
             self.s.kn[i] = self.s.kn_next[i]
             if ti.static(self.cfg.artificial_stress):
                 self.s.kf[i] = self.s.kf_next[i]
             if self.s.drive[i] < 0:  # piston particles: prescribed velocity, state frozen
                 U_rates = self.s.U[i]  # the velocity the rates were evaluated at
-                self.s.U[i] = a * self.s.U_n[i] + b * U_rates + c * self.s.dU[i]
+                U_new = a * self.s.U_n[i] + b * U_rates + c * self.s.dU[i]
+                if ti.static(self.rz):
+                    if crossed:
+                        U_new[0] = -U_new[0]
+                self.s.U[i] = U_new
                 # rho_n^a rho^b e^(-c theta_dot), written so that theta_dot = 0 leaves rho bit for
                 # bit unchanged
                 r = self.s.rho[i]

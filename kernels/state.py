@@ -4,7 +4,9 @@
 whether the stress deviator exists are fixed when it is built (compile-time switches in every
 kernel that reads it). The fields hold up to ``capacity`` particles; the live count n is a value
 (``n_live``, which every loop reads), so one state and its compiled kernels serve any scene of
-at most that many particles (tishock.kernels.pool). Units: x um, U km/s, rho g/cm^3, e MJ/kg, P and S GPa, mass g/cm^3 um^dim.
+at most that many particles (tishock.kernels.pool). Units: x um, U km/s, rho g/cm^3, e MJ/kg, P and S GPa, mass
+g/cm^3 um^dim (um^3 for the rings of the axisymmetric geometry, x = r, y = z: 2 pi r times the
+area mass).
 """
 
 
@@ -15,7 +17,7 @@ from .fields import FieldSet
 
 #: the fields a gather reads of each neighbour j: stored interleaved, so that one neighbour's
 #: state is one or two cache lines rather than one line from each of 14 arrays
-NEIGHBOUR_READ = ("x", "U", "rho", "mass", "P", "S", "D", "cl", "Zt", "kn", "kf", "drive", "mat", "failed",
+NEIGHBOUR_READ = ("x", "U", "rho", "mass", "area_mass", "P", "S", "D", "cl", "Zt", "kn", "kf", "drive", "mat", "failed",
                   "gU", "gsig")
 
 #: names of the stored deviator components
@@ -28,17 +30,19 @@ class ParticleState:
     ``artificial_stress`` the artificial stress's share kf of the kernel normalisation (and its
     next value); ``spall`` the failure flag; ``gradients`` the velocity gradient gU (gU_ab =
     dU_a/dx_b) and the stress gradient gsig (rows: the stress components sigma_xx, sigma_yy,
-    sigma_xy in 2D, sigma_xx in 1D; columns: d/dx_b) of the second-order contact states.
-    ``capacity``: the particles the fields can hold (default n)."""
+    sigma_xy in 2D, sigma_xx in 1D; columns: d/dx_b) of the second-order contact states;
+    ``rz`` (the axisymmetric geometry, x = r) the area mass m/(2 pi r) the pair sums weigh a
+    particle by (``mass`` is then the ring's). ``capacity``: the particles the fields can hold
+    (default n)."""
 
     def __init__(self, n: int, dim: int, real, strength: bool, artificial_stress: bool = False,
-                 spall: bool = False, gradients: bool = False, capacity: int | None = None):
+                 spall: bool = False, gradients: bool = False, capacity: int | None = None, rz: bool = False):
         if dim not in (1, 2):
             raise ValueError(f"dim={dim!r} is not allowed; tishock runs in 1 or 2 dimensions")
         self.capacity = max(int(n), int(capacity or 0))
         self.dim, self.real, self.strength = dim, real, bool(strength)
         self.artificial_stress, self.spall = bool(artificial_stress), bool(spall)
-        self.gradients = bool(gradients)
+        self.gradients, self.rz = bool(gradients), bool(rz)
         self.n_S = len(DEVIATOR_NAMES[dim])
         vec = ti.types.vector(dim, real)
         svec = ti.types.vector(self.n_S, real)
@@ -64,6 +68,9 @@ class ParticleState:
             self.gU = ti.Matrix.field(dim, dim, real)
             self.gsig = ti.Matrix.field(self.n_S, dim, real)  # as many stress components as deviator ones
             names += ["gU", "gsig"]
+        if self.rz:
+            self.area_mass = ti.field(real)
+            names += ["area_mass"]
         # two interleaved layouts (arrays of structs): what a gather reads of a neighbour j, and
         # what the step writes and reads of particle i only
         neighbour = [k for k in NEIGHBOUR_READ if k in names]

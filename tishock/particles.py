@@ -1,7 +1,7 @@
 """Host-side particle sets: what a scene builds and hands to :class:`tishock.simulation.Simulation`.
 
 Units: x um, U km/s, rho g/cm^3, e MJ/kg, mass g/cm^3 um^dim (per unit area in 1D, per unit
-length in 2D). ``drive`` is -1 for a free particle and the piston-table column for a particle of
+length in 2D; um^3, a ring's, in the axisymmetric geometry: :meth:`ParticleSet.as_rings`). ``drive`` is -1 for a free particle and the piston-table column for a particle of
 the piston layer.
 """
 
@@ -68,6 +68,24 @@ class ParticleSet:
         return ParticleSet(dim=dim, x=x, U=U, rho=np.full(n, float(rho)), e=np.full(n, float(e)),
                            mass=np.full(n, float(rho) * D_um ** dim), mat=np.full(n, int(mat), dtype=np.int32),
                            drive=drive_arr)
+
+    def as_rings(self) -> "ParticleSet":
+        """The same particles as rings about the axis x = 0 (the axisymmetric geometry, x = r,
+        y = z): each mass 2 pi r times its plane mass (g/cm^3 um^3), so a lattice of spacing D
+        holds rho A per radian and unit radius, A = D^2."""
+        if self.dim != 2:
+            raise ValueError(f"ParticleSet.as_rings: rings need 2D particles (r, z); these are {self.dim}D")
+        if not np.all(self.x[:, 0] > 0):
+            raise ValueError("ParticleSet.as_rings: every particle must lie off the axis (x = r > 0)")
+        return ParticleSet(dim=2, x=self.x.copy(), U=self.U.copy(), rho=self.rho.copy(), e=self.e.copy(),
+                           mass=2.0 * np.pi * self.x[:, 0] * self.mass, mat=self.mat.copy(), drive=self.drive.copy())
+
+    def spacing_um(self, geometry: str = "planar") -> np.ndarray:
+        """Each particle's spacing D = V^(1/dim), V = m/rho (rz: its area m/(2 pi r rho))."""
+        volume = self.mass / self.rho
+        if geometry == "rz":
+            volume = volume / (2.0 * np.pi * self.x[:, 0])
+        return volume ** (1.0 / self.dim)
 
     @staticmethod
     def concat(*sets: "ParticleSet") -> "ParticleSet":

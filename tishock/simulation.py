@@ -63,15 +63,16 @@ class SolverOptions:
         check_choice("reconstruction", self.reconstruction, sph.RECONSTRUCTIONS)
         check_choice("piston_contact", self.piston_contact, sph.PISTON_CONTACTS)
 
-    def kernel_switches(self, dim: int, materials: list[Material], drive_mode: str, periodic: bool, mirror: bool):
+    def kernel_switches(self, dim: int, materials: list[Material], drive_mode: str, periodic: bool, mirror: bool,
+                        geometry: str = "planar"):
         """The kernels' compile-time choices for these options and a scene's dimension, materials,
-        drive and boundaries (tishock.kernels.sph.KernelSwitches)."""
+        drive, boundaries and geometry (tishock.kernels.sph.KernelSwitches)."""
         return sph.KernelSwitches(dim=dim, eos_kinds=tuple(m.eos.kind for m in materials),
                                   strength=any(m.has_strength for m in materials), continuity=self.continuity,
                                   drive_mode=drive_mode, artificial_stress=self.artificial_stress > 0,
                                   spall=any(m.spall_GPa is not None for m in materials),
                                   reconstruction=self.reconstruction, piston_contact=self.piston_contact,
-                                  periodic=periodic, mirror=mirror)
+                                  periodic=periodic, mirror=mirror, geometry=geometry)
 
 
 @dataclass(frozen=True)
@@ -158,12 +159,17 @@ class Simulation:
 
     The particles are stored with the piston layer first. Time ``t_ns`` counts from 0 (for the
     laser scenes: the start of the laser pulse).
+
+    ``geometry`` (2D): "planar" (plane strain in x-y) or "rz" (axisymmetric: x = r >= 0 from the
+    axis, y = z; tishock.kernels.sph), where each particle's mass is its ring's
+    (:meth:`ParticleSet.as_rings`) and the axis is the symmetry plane x = 0: ``mirror_x_um`` is
+    (0, R) with a frictionless rigid wall at r = R, or (0, inf), the default there, for none.
     """
 
     def __init__(self, particles: ParticleSet, materials: list[Material], drive: PistonDrive | None = None,
                  options: SolverOptions = SolverOptions(), periodic_x_um: float | None = None,
                  mirror_x_um: tuple[float, float] | None = None, name: str = "simulation",
-                 scene: SceneInfo | None = None):
+                 scene: SceneInfo | None = None, geometry: str = "planar"):
         self.rt = runtime.current()
         self.name = name
         self.scene = scene  # what the runner needs to know of the scene (None: a bare simulation)
@@ -171,6 +177,9 @@ class Simulation:
         self.options = options
         self.dim = particles.dim
         self.periodic_x = periodic_x_um
+        self.geometry = _check_geometry(geometry, particles, periodic_x_um, mirror_x_um)
+        if self.geometry == "rz" and mirror_x_um is None:
+            mirror_x_um = (0.0, math.inf)
         self.mirror_x = _check_boundaries(particles, periodic_x_um, mirror_x_um)
         if np.any(particles.mat < 0) or np.any(particles.mat >= len(self.materials)):
             raise ValueError(f"particle material indices must lie in [0, {len(self.materials) - 1}]")
@@ -210,12 +219,12 @@ class Simulation:
         neighbour grid laid over the particles."""
         drive, options = self.drive, self.options
         switches = options.kernel_switches(self.dim, self.materials, drive.mode, self.periodic_x is not None,
-                                           self.mirror_x is not None)
+                                           self.mirror_x is not None, self.geometry)
         eos_params = _pad_rows([m.eos.params() for m in self.materials])
         str_params = np.array([m.strength.params() if m.has_strength else (0.0, 0.0, 0.0, 0.0)
                                for m in self.materials])
         limits = np.array([m.tension_limits() for m in self.materials])  # P floor, c^2 floor, spall
-        D0 = float(np.max((p.mass / p.rho) ** (1.0 / self.dim)))
+        D0 = float(np.max(p.spacing_um(self.geometry)))
         cell0 = self._cell_size(D0)
         lo, hi = self._padded_bounds(p.x.min(axis=0), p.x.max(axis=0), cell0)
         capacity = int(np.prod(np.ceil((hi - lo) / cell0) + 1) * 1.5) + 16
@@ -441,8 +450,26 @@ def _pad_rows(rows) -> np.ndarray:
     return out
 
 
+def _check_geometry(geometry: str, particles: ParticleSet, periodic_x_um, mirror_x_um) -> str:
+    """The geometry, after checking that the scene can take it (rz: 2D, every particle off the
+    axis at x > 0, the axis as the first symmetry plane, not periodic)."""
+    check_choice("geometry", geometry, sph.GEOMETRIES)
+    if geometry == "rz":
+        if particles.dim != 2:
+            raise ValueError(f"geometry='rz' is only allowed in 2D (the particles are {particles.dim}D)")
+        if periodic_x_um is not None:
+            raise ValueError(f"geometry='rz' does not take periodic_x_um={periodic_x_um!r}: x is the radius")
+        if mirror_x_um is not None and float(mirror_x_um[0]) != 0.0:
+            raise ValueError(f"geometry='rz': mirror_x_um={mirror_x_um!r} must start at the axis, (0, R) or (0, inf)")
+        if not np.all(particles.x[:, 0] > 0):
+            raise ValueError(f"geometry='rz': every particle must lie off the axis (x = r > 0); the smallest r "
+                             f"is {float(particles.x[:, 0].min()):.6g} um")
+    return geometry
+
+
 def _check_boundaries(particles: ParticleSet, periodic_x_um, mirror_x_um) -> tuple[float, float] | None:
-    """The symmetry planes (a, b) as floats, after checking both boundary options."""
+    """The symmetry planes (a, b) as floats (b may be inf: one plane), after checking both boundary
+    options."""
     if periodic_x_um is not None and particles.dim != 2:
         raise ValueError("periodic_x_um is only allowed in 2D")
     if mirror_x_um is None:
