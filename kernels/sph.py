@@ -235,6 +235,7 @@ class KernelSwitches:
     periodic: bool  # periodic along x (2D)
     mirror: bool  # symmetry planes x = a, b bound the domain (2D)
     geometry: str  # 2D: "planar" (plane strain) or "rz" (axisymmetric about x = 0, the plane a); 1D: "planar"
+    shock_impedance: bool  # sample contacts solved with the two-shock impedance (module docstring)
 
     def __post_init__(self):
         for kind in self.eos_kinds:
@@ -283,6 +284,7 @@ class ContactSPH:
         self.mat_str = fs.field(ti.types.vector(4, real), self.n_mat)  # (G, poisson, constant-poisson flag, Y)
         self.mat_pmin, self.mat_c2_floor = (fs.field(real, self.n_mat) for _ in range(2))
         self.mat_spall = fs.field(ti.types.vector(2, real), self.n_mat)  # (spall strength, tensile-mean flag)
+        self.mat_slope = fs.field(real, self.n_mat)  # the Hugoniot's Us-up slope s (the two-shock impedance)
         self.drive_table = fs.field(real, self.drive_capacity)
         self.drive_probe = fs.field(ti.i32, cols)
         self.drive_col_v, self.drive_col_P = (fs.field(real, cols) for _ in range(2))
@@ -325,10 +327,10 @@ class ContactSPH:
     def load(self, n: int, h_factor: float, cfl: float, artificial_stress: float, periodic_x: float | None,
              mirror_x: tuple[float, float] | None, eos_params: np.ndarray, strength_params: np.ndarray,
              tension_limits: np.ndarray, drive_values: np.ndarray, drive_t0_ns: float, drive_dt_ns: float,
-             drive_probe: np.ndarray) -> None:
+             drive_probe: np.ndarray, shock_slopes: np.ndarray) -> None:
         """Take a scene: n particles (their values are uploaded to ``s`` next), the solver's
         numbers, the materials' tables (a row each) and the drive table v[column, k] at
-        t0 + k dt."""
+        t0 + k dt, and each material's Hugoniot slope s (the two-shock impedance's)."""
         table = np.atleast_2d(np.asarray(drive_values, dtype=np.float64))
         if table.shape[1] < 2:
             table = np.repeat(table, 2, axis=1)
@@ -368,6 +370,7 @@ class ContactSPH:
         self.mat_pmin.from_numpy(np.maximum(limits[:, 0], -1e30).astype(real))
         self.mat_c2_floor.from_numpy(limits[:, 1].astype(real))
         self.mat_spall.from_numpy(np.stack([np.minimum(limits[:, 2], 1e30), limits[:, 3]], axis=1).astype(real))
+        self.mat_slope.from_numpy(np.asarray(shock_slopes, dtype=real).reshape(self.n_mat))
         self.u2_max[None] = 0.0
 
     # ---- the piston table -----------------------------------------------------------------
@@ -910,7 +913,10 @@ class ContactSPH:
                 dsig_i = self.stress_matrix(own.gsig @ d)
                 sn_i, sn_j = riemann.characteristic_states(un_i, un_j, sn_i, sn_j, own.Z, Zj, e.dot(dU_i), e.dot(nb.dU),
                                                            e.dot(dsig_i @ e), e.dot(nb.dsig @ e))
-        un, sn = riemann.contact_state(un_i, un_j, sn_i, sn_j, own.Z, Zj)
+        Zn_i, Zn_j = own.Z, Zj
+        if ti.static(self.cfg.shock_impedance):
+            Zn_i, Zn_j = self.shock_impedances(i, j, own, Zj, un_i - un_j)
+        un, sn = riemann.contact_state(un_i, un_j, sn_i, sn_j, Zn_i, Zn_j)
         tv, ut_i, ut_j, Ztj, ut, st, sheared = self.tangential_sides(e, own, nb, j)
         if sheared:
             st_i, st_j = tv.dot(own.sig @ e), tv.dot(nb.sig @ e)
@@ -920,6 +926,18 @@ class ContactSPH:
                                                                tv.dot(nb.dU), tv.dot(dsig_i @ e), tv.dot(nb.dsig @ e))
             ut, st = riemann.contact_state(ut_i, ut_j, st_i, st_j, own.Zt, Ztj)
         return un, sn, ut, st, second
+
+    @ti.func
+    def shock_impedances(self, i, j, own, Zj, closing):
+        """The normal problem's impedances of a closing pair (``shock_impedance``): each side's
+        rho (c_l + s u_close/2), s its material's Hugoniot slope (Us = c0 + s u_p; an ideal gas's
+        strong-shock (gamma + 1)/2), u_close/2 the jump each side takes to the contact of a
+        symmetric collision: the two-shock approximation of Dukowicz, J. Comput. Phys. 61, 119
+        (1985), which gives the strong shock's traction rho0 Us u_p where the acoustic rho c_l
+        (the limit u_close -> 0) gives almost none (a cold gas: Noh's problem, PHYSICS.md 10)."""
+        half_close = 0.5 * ti.max(closing, 0.0)
+        return (own.Z + own.rho * self.mat_slope[self.s.mat[i]] * half_close,
+                Zj + self.s.rho[j] * self.mat_slope[self.s.mat[j]] * half_close)
 
     @ti.func
     def tangential_sides(self, e, own, nb, j):

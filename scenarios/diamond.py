@@ -5,6 +5,10 @@
 - 2D slab: 630 um along x (periodic) by 240 um along y, D = 0.25 um by default, the piston rows at
   y < 0 moving with v_P(t, I(x)) across the super-Gaussian spot centred on the slab (x = W/2).
 
+The round spot (``geometry = "rz"``, 2D): the half slab's lattice as rings about the spot axis,
+r = 0..W/2 (x = r, the axis the symmetry plane r = 0, a frictionless rigid wall at r = W/2), the
+drive v_P(t, I(r)) (tishock.kernels.sph; docs/rz.md).
+
 v_P(t, I) comes from a profile table (default: tishock's own, tishock/data/ablator_profiles.csv,
 made by `tishock ablator generate`; or any MULTI/HYADES/HELIOS table in the documented format),
 interpolated by the arrival-aligned method unless told otherwise. Times count from the start
@@ -39,6 +43,7 @@ from tishock import materials as mat_lib
 from tishock.checks import check_keys, is_number
 from tishock.materials import Material, Strength
 from tishock.particles import ParticleSet
+from tishock.kernels.sph import GEOMETRIES
 from tishock.simulation import PistonDrive, SceneInfo, Simulation, SolverOptions
 
 #: the diamond scenes' solver options: the solver's defaults (tishock.simulation.SolverOptions)
@@ -103,12 +108,15 @@ class DiamondScene:
     # extrapolated ("second")
     piston_contact: str = SOLVER.piston_contact  # 2D: the driven face slides ("slip") or is held ("stick")
     skip_at_rest: bool = SOLVER.skip_at_rest  # no rates for the particles no wave has reached
+    shock_impedance: bool = SOLVER.shock_impedance  # the two-shock impedance in sample contacts (tishock.kernels.sph)
     spall: bool = False  # the sample fails where its largest principal tension exceeds spall_GPa (docs/tension.md;
     # under spall_criterion "principal_tensile_mean" only where its mean stress is tensile too)
     spall_GPa: float | None = None  # default: the material's (diamond 16.5 GPa, Abrosimov et al. 2014)
     spall_criterion: str | None = None  # tishock.materials.SPALL_CRITERIA; default: the material's ("principal")
     n_piston_rows: int = 10
     half_slab: bool = True  # 2D: simulate x in [0, W/2] between two symmetry planes (the spot is symmetric)
+    geometry: str = "planar"  # 2D: "planar" (the paper's slab, plane strain) or "rz" (the round spot: x = r from
+    # the spot axis, the half slab's r = 0..W/2 as rings, a frictionless wall at r = W/2)
     trim: bool = True  # leave out the part of the sample no wave can reach by t_end_ns
     material: dict | None = None  # a user material (tishock.materials.from_dict) instead of diamond
 
@@ -158,6 +166,11 @@ class DiamondScene:
             self._bad("n_piston_rows", ">= 3")
         if self.spall_GPa is not None and not (math.isfinite(self.spall_GPa) and self.spall_GPa > 0):
             self._bad("spall_GPa", "a finite number > 0 (GPa), or unset for the material's own")
+        if self.geometry not in GEOMETRIES:
+            self._bad("geometry", f"one of {', '.join(GEOMETRIES)}")
+        if self.geometry == "rz" and (self.dim != 2 or not self.half_slab):
+            self._bad("geometry", "'planar' unless dim = 2 and half_slab = true (the rz target is the half slab's "
+                      "r = 0..W/2 about the spot axis)")
         if self.spall_criterion is not None and self.spall_criterion not in mat_lib.SPALL_CRITERIA:
             self._bad("spall_criterion", f"one of {', '.join(mat_lib.SPALL_CRITERIA)}, or unset for the material's own")
 
@@ -289,7 +302,7 @@ def scene_info(scene: DiamondScene, table, spot_x_um: float | None, rear_face_um
                      sample_material=0,
                      spot_x_um=spot_x_um, gauges_um=scene.gauges_um, lagrangian_gauges_um=scene.lagrangian_gauges_um,
                      intensity_W_cm2=scene.intensity_W_cm2, drive_starts_ns=drive_starts_ns(scene, table),
-                     rear_face_um=rear_face_um, options=scene)
+                     rear_face_um=rear_face_um, geometry=scene.geometry, options=scene)
 
 
 def setup_file(path) -> Simulation:
@@ -316,7 +329,11 @@ def setup(scene: DiamondScene | None = None, **options) -> Simulation:
         sim = Simulation(ParticleSet.concat(piston, sample), [mat], drive, opts, name="diamond_1d",
                          scene=scene_info(scene, table, None, rear))
     else:
-        if scene.half_slab:  # x in [0, W/2]: the spot centre is the symmetry plane x = W/2
+        rz = scene.geometry == "rz"
+        if rz:  # r in [0, W/2]: the spot centre is the axis r = 0
+            nx = int(round(0.5 * scene.width_um / D))
+            centre = 0.0
+        elif scene.half_slab:  # x in [0, W/2]: the spot centre is the symmetry plane x = W/2
             nx = int(round(0.5 * scene.width_um / D))
             centre = nx * D
         else:
@@ -332,7 +349,8 @@ def setup(scene: DiamondScene | None = None, **options) -> Simulation:
         rear = ny * D if depth >= scene.depth_um else None
         sample = ParticleSet.lattice(2, [0.0, 0.0], [nx, ny], D, rho0, e0)
         piston = ParticleSet.lattice(2, [0.0, -rows * D], [nx, rows], D, rho0, e0, drive="column")
+        particles = ParticleSet.concat(piston, sample)
         boundary = dict(mirror_x_um=(0.0, nx * D)) if scene.half_slab else dict(periodic_x_um=nx * D)
-        sim = Simulation(ParticleSet.concat(piston, sample), [mat], drive, opts, name="diamond_2d",
-                         scene=scene_info(scene, table, centre, rear), **boundary)
+        sim = Simulation(particles.as_rings() if rz else particles, [mat], drive, opts, name="diamond_2d",
+                         scene=scene_info(scene, table, centre, rear), geometry=scene.geometry, **boundary)
     return sim

@@ -24,11 +24,13 @@ from tishock.simulation import PistonDrive, Simulation, SolverOptions
 
 def setup(material: str | Material = "diamond", u_p_kms: float = 4.0, length_um: float = 40.0,
           D_um: float = 0.1, dim: int = 1, width_um: float | None = None, strength: Strength | None | str = "material",
-          n_piston_rows: int = 10, options: SolverOptions = SolverOptions()) -> Simulation:
+          n_piston_rows: int = 10, options: SolverOptions = SolverOptions(), geometry: str = "planar") -> Simulation:
     """The piston scene, ready to run.
 
     material: a built-in name or a Material. strength: "material" (its own), None (hydro, Y = 0)
-    or a Strength. width_um: the periodic width in 2D (default 16 D).
+    or a Strength. width_um: the periodic width in 2D (default 16 D). geometry "rz" (2D): the
+    slab as rings about the axis x = 0 out to a frictionless rigid wall at r = width_um (uniaxial
+    strain, the 1D answer, at every r).
     """
     mat = mat_lib.get(material) if isinstance(material, str) else material
     if strength != "material":
@@ -57,8 +59,12 @@ def setup(material: str | Material = "diamond", u_p_kms: float = 4.0, length_um:
         # so that the piston_contact "slip" of the options can carry the columns with the face
         drive = replace(PistonDrive.constant(u_p_kms, n_columns=n_w),
                                     probe=tuple(n_w * n_piston_rows + np.arange(n_w) * n_len))
-    return Simulation(ParticleSet.concat(piston, sample), [mat], drive, options, periodic_x_um=width,
-                      name=f"piston_{dim}d")
+    particles = ParticleSet.concat(piston, sample)
+    if geometry == "rz":
+        _check("dim", dim, dim == 2, "2 with geometry 'rz'")
+        return Simulation(particles.as_rings(), [mat], drive, options, mirror_x_um=(0.0, width), geometry="rz",
+                          name="piston_rz")
+    return Simulation(particles, [mat], drive, options, periodic_x_um=width, name=f"piston_{dim}d", geometry=geometry)
 
 
 @dataclass

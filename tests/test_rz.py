@@ -8,10 +8,14 @@ import math
 import numpy as np
 import pytest
 
+from helpers import run_two_wave
+from tishock import diagnostics as dg
+from tishock import exact
 from tishock import materials as M
 from tishock.eos import IdealGas
 from tishock.materials import Material, Strength
 from tishock.particles import ParticleSet
+from tishock.scenarios import piston
 from tishock.simulation import Simulation, SolverOptions
 
 ALUMINIUM = M.get("aluminium")
@@ -85,3 +89,112 @@ def test_homologous_radial_expansion(f64, where):
         sigma_e = np.sqrt(1.5 * (S[:, 0] ** 2 + S[:, 1] ** 2 + S_tt ** 2 + 2 * S[:, 2] ** 2))
         assert np.allclose(sigma_e, Y, rtol=1e-9)
         assert np.allclose(S[:, 0], S_tt, rtol=1e-9)  # the flow keeps S_rr = S_tt
+
+
+def test_diamond_two_waves_in_an_rz_slab_equal_the_1d_states(f64):
+    """The 1D diamond two-wave case (3 km/s piston along z) in an rz slab of 16 columns out to a
+    frictionless rigid wall (uniaxial strain at every r, the 1D answer): the exact elastic and
+    plastic states and speeds within the 2D lattice's 1 % (tests/test_strength.py; measured: u1
+    +0.54, P1 +0.45, V1 +0.29, rho2 -0.11, P2 -0.60, V2 +0.54 %, the planar slab's own numbers), the
+    same fronts at every r (the rows at the axis included) and no radial motion beyond round-off."""
+    u_p, D = 3.0, 0.2
+    mat = M.get("diamond")
+    ex = exact.elastic_plastic_piston(mat, u_p)
+    sim = piston.setup(mat, u_p_kms=u_p, length_um=70.0, D_um=D, dim=2, strength="material", geometry="rz")
+    run = run_two_wave(sim, u_p, ex.precursor.u_kms, 3.0, n_samples=6)
+    for got, want in [(run.precursor["u_kms"], ex.precursor.u_kms), (run.precursor["P_GPa"], ex.precursor.P_GPa),
+                      (run.V_elastic_kms, ex.precursor.V_kms), (run.plastic["rho_gcc"], ex.plastic.rho_gcc),
+                      (run.plastic["P_GPa"], ex.plastic.P_GPa), (run.V_plastic_kms, ex.plastic.V_kms)]:
+        assert got == pytest.approx(want, rel=0.01)
+    f = sim.fields()
+    fronts = []
+    for r0 in np.arange(0.0, 16 * D, 2 * D):
+        col = dg.axis_profile(f, (r0, r0 + 2 * D - 1e-9))
+        fronts.append(dg.front_position(col.y_um, col.u_kms, 0.5 * (ex.precursor.u_kms + u_p)))
+    assert np.ptp(fronts) < 1e-6 * D  # measured 0
+    assert np.max(np.abs(f["U"][f["drive"] < 0, 0])) < 1e-10 * u_p  # measured 1.4e-14 km/s: round-off
+
+
+NOH_GAMMA = 5.0 / 3.0
+
+
+def _noh(shape: str, D: float, t_end: float = 0.6):
+    """Noh's implosion (gamma 5/3, rho0 1, u0 = 1 towards the axis or the centre, P0 1e-4 for a
+    finite first time step) in the half plane r in [0, 1], z in [-1, 1], with the two-shock
+    impedance (the acoustic one lets the cold gas stream through the shock): "planar" (x towards
+    the plane x = 0, a planar run), "cylindrical" (r towards the axis) or "spherical" (the disc
+    r^2 + z^2 < 1, towards the centre). Returns the fields at t_end and the exact post-shock
+    (rho, P) = (4^k, 4^k/3), k = 1, 2, 3."""
+    gas = Material("noh", IdealGas(gamma=NOH_GAMMA, rho0=1.0), None)
+    e0 = 1e-4 / (NOH_GAMMA - 1.0)
+    n = int(round(1.0 / D))
+    p = ParticleSet.lattice(2, [0.0, -1.0], [n, 2 * n], D, 1.0, e0)
+    if shape == "spherical":
+        keep = np.hypot(p.x[:, 0], p.x[:, 1]) < 1.0
+        p = ParticleSet(2, p.x[keep], p.U[keep], p.rho[keep], p.e[keep], p.mass[keep], p.mat[keep], p.drive[keep])
+        p.U = -p.x / np.hypot(p.x[:, 0], p.x[:, 1])[:, None]
+    else:
+        p.U[:, 0] = -1.0
+    options = SolverOptions(skip_at_rest=False, shock_impedance=True)
+    if shape == "planar":
+        sim = Simulation(p, [gas], options=options, mirror_x_um=(0.0, math.inf))
+    else:
+        sim = Simulation(p.as_rings(), [gas], options=options, geometry="rz")
+    while sim.t_ns < t_end * (1 - 1e-12):
+        sim.step(dt_max_ns=min(0.1 * D, t_end - sim.t_ns))  # the cold gas's CFL step is no limit on its motion
+    k = {"planar": 1, "cylindrical": 2, "spherical": 3}[shape]
+    return sim.fields(), (4.0 ** k, 4.0 ** k / 3.0)
+
+
+@pytest.mark.xfail(strict=True, raises=AssertionError,
+                   reason="the post-shock plateau overshoots at D = 0.04 (t = 0.6, r in [0.05, 0.15]): rho / P +21 / +22 % "
+                          "planar, +15 / +8 % cylindrical, +72 / +80 % spherical (docs/rz.md)")
+@pytest.mark.parametrize("shape", ["planar", "cylindrical", "spherical"])
+def test_noh_plateau(f64, shape):
+    """Noh's plateau behind the shock (at r = t/3 = 0.2) within 5 % of 4^k and 4^k/3, away from the
+    axis's wall heating (0.05 < r < 0.15) and, cylindrical, from the z ends' release (|z| < 0.3)."""
+    f, (rho_exact, P_exact) = _noh(shape, 0.04)
+    x = f["x"]
+    R = np.hypot(x[:, 0], x[:, 1]) if shape == "spherical" else x[:, 0]
+    window = (R > 0.05) & (R < 0.15) & (np.abs(x[:, 1]) < 0.3 if shape != "spherical" else True)
+    assert np.median(f["rho"][window]) == pytest.approx(rho_exact, rel=0.05)
+    assert np.median(f["P"][window]) == pytest.approx(P_exact, rel=0.05)
+
+
+def test_noh_fronts_and_the_converging_flow_ahead_of_the_shock(f64):
+    """What the rz scheme does get right in Noh's cylindrical implosion at D = 0.04: the gas ahead
+    of the shock compresses as rho = 1 + t/r (the hoop term alone: measured +-1 % at r = 0.3-0.4,
+    t = 0.6) and the shock stands at r = t/3 = 0.2 within 1.5 D."""
+    f, (rho_exact, _) = _noh("cylindrical", 0.04)
+    x = f["x"]
+    mid = np.abs(x[:, 1]) < 0.3
+    ahead = mid & (x[:, 0] > 0.3) & (x[:, 0] < 0.4)
+    assert np.allclose(f["rho"][ahead], 1.0 + 0.6 / x[ahead, 0], rtol=0.02)
+    shocked = mid & (f["rho"] > 0.5 * (rho_exact + 1.0 + 0.6 / 0.2))
+    assert np.max(x[shocked, 0]) == pytest.approx(0.2, abs=1.5 * 0.04)
+
+
+def test_rz_refuses_what_it_cannot_take(f64):
+    """rz needs 2D, particles off the axis, the axis as the first plane and no periodic x; each
+    refusal names the field and the value."""
+    mat = M.get("diamond")
+    p = rz_lattice(4, 4, 1.0, mat.rho0)
+    with pytest.raises(ValueError, match="periodic_x_um"):
+        Simulation(p, [mat], geometry="rz", periodic_x_um=4.0)
+    with pytest.raises(ValueError, match=r"mirror_x_um=\(1.0, 4.0\) must start at the axis"):
+        Simulation(p, [mat], geometry="rz", mirror_x_um=(1.0, 4.0))
+    with pytest.raises(ValueError, match="geometry='cylinder' is not allowed"):
+        Simulation(p, [mat], geometry="cylinder")
+    flat = ParticleSet.lattice(2, [-1.0, 0.0], [4, 4], 1.0, mat.rho0)
+    with pytest.raises(ValueError, match="off the axis"):
+        Simulation(flat, [mat], geometry="rz")
+    with pytest.raises(ValueError, match="only allowed in 2D"):
+        Simulation(ParticleSet.lattice(1, [0.0], [8], 1.0, mat.rho0), [mat], geometry="rz")
+    from tishock.scenarios.diamond import DiamondScene
+    with pytest.raises(ValueError, match="geometry='rz' is not allowed"):
+        DiamondScene(dim=1, geometry="rz")
+    with pytest.raises(ValueError, match="geometry='rz' is not allowed"):
+        DiamondScene(dim=2, geometry="rz", half_slab=False)
+    gmg = M.get("diamond_gmg")
+    with pytest.raises(ValueError, match="shock_impedance=True needs each material's Hugoniot slope"):
+        Simulation(ParticleSet.lattice(1, [0.0], [8], 0.1, gmg.rho0), [gmg], options=SolverOptions(shock_impedance=True))

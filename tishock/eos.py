@@ -53,6 +53,10 @@ class EoS:
         """The density at which the material is at rest with P = 0 (its initial density)."""
         raise NotImplementedError
 
+    #: the slope s of the Hugoniot's Us = c0 + s u_p that the two-shock impedance takes
+    #: (SolverOptions.shock_impedance); None: the EoS has none
+    shock_slope = None
+
     @property
     def e_ref(self) -> float:
         """The specific energy (MJ/kg) of the reference state, P(rho_ref, e_ref) = 0."""
@@ -85,6 +89,11 @@ class IdealGas(EoS):
     rho0: float = 1.0
     kind = "ideal_gas"
     formula = staticmethod(eos_formulas.ideal_gas)
+
+    @property
+    def shock_slope(self) -> float:
+        """(gamma + 1)/2: the strong shock's Us - u0 = (gamma + 1)/2 u_p into a cold gas."""
+        return 0.5 * (self.gamma + 1.0)
 
     def __post_init__(self):
         check_number("IdealGas", "gamma", self.gamma, lambda v: v > 1, "a finite number > 1")
@@ -121,6 +130,10 @@ class LinearUsUp(EoS):
     @property
     def rho_ref(self):
         return self.rho0
+
+    @property
+    def shock_slope(self) -> float:
+        return float(self.s)
 
 
 def secant_root(f, x0: float, x1: float, lo: float, hi: float, tol: float = 1e-15, max_iter: int = 60) -> float:

@@ -581,6 +581,13 @@ def mirror_plane_x_um(run_dir) -> float | None:
     return None if plane is None else float(plane)
 
 
+def run_geometry(run_dir) -> str:
+    """The geometry of a run ("planar" or "rz"), from its manifest.json; "planar" for a run folder
+    without one or written before the geometry was recorded."""
+    path = Path(run_dir) / "manifest.json"
+    return str(read_json(path).get("geometry", "planar")) if path.is_file() else "planar"
+
+
 # ------------------------------------------------------------------------------------ scene.toml
 
 def scene_toml(scene) -> str:

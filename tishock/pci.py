@@ -338,18 +338,22 @@ def synthetic_image(sample: Sample, window_um: tuple[float, float, float, float]
 
 
 def sample_from_frame(points, data: dict, D0_um: float, rho0_g_cc: float, h_factor: float,
-                      axis_x_um: float, mirrored: bool) -> Sample:
+                      axis_x_um: float, mirrored: bool, rings: bool = False) -> Sample:
     """The Sample of a frame (tishock.io.read_frame): every particle, piston rows included (they
     carry the field up to the driven face; the interior starts past their highest point); a half
     slab (`mirrored`) with its mirror image in the plane x = axis_x_um, so the whole spot is
     imaged. Each particle's mass is the frame's ``mass`` field (g/cm^3 um^2); a frame written
-    before frames held it gets the scene's one mass, rho0 D0^2 (one lattice at rho0)."""
+    before frames held it gets the scene's one mass, rho0 D0^2 (one lattice at rho0). An rz run's
+    frame (``rings``: x = r, the axis at axis_x_um = 0) holds ring masses (g/cm^3 um^3), which the
+    r-z field takes per radian and unit radius, m/(2 pi r): the field projected is the rz run's own."""
     x, y, rho = points[:, 0], points[:, 1], np.asarray(data["rho_gcc"], float)
     if "mass" in data:
         mass = np.asarray(data["mass"], float)
         if not np.all(mass > 0):
             raise ValueError(f"the frame's mass field has {int(np.count_nonzero(~(mass > 0)))} values that are not "
                              "> 0; every particle's mass (g/cm^3 um^2) must be > 0")
+        if rings:
+            mass = mass / (2.0 * np.pi * np.abs(x - axis_x_um))
     else:
         mass = np.full(len(x), rho0_g_cc * D0_um ** 2)
     piston = np.asarray(data["piston"]) != 0 if "piston" in data else np.zeros(len(x), bool)

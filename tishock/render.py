@@ -225,7 +225,13 @@ def _front_polylines(fronts, x0: float, x1: float):
     return out
 
 
-def _render_image(path, image, extent_um, pixel_um, fronts, clim, cmap, title, label) -> MapLayout:
+#: the map's axis titles by geometry: the planar slab's x, y; the round spot's r (mirrored about
+#: the axis) and z
+AXIS_TITLES = {"planar": ("x (um)", "y (um)"), "rz": ("r (um)", "z (um)")}
+
+
+def _render_image(path, image, extent_um, pixel_um, fronts, clim, cmap, title, label,
+                  geometry: str = "planar") -> MapLayout:
     """Draw a binned image (row 0 at y0) with its colour bar, rulers and fronts; write the PNG."""
     offscreen_backend()
     x0, x1, y0, y1 = check_extent(extent_um)
@@ -258,13 +264,13 @@ def _render_image(path, image, extent_um, pixel_um, fronts, clim, cmap, title, l
             box.SetPosition(right_x, MARGIN_PX["bottom"] / lay.height_px)
             box.SetPosition2(150 / lay.width_px, min(0.25 * map_h, 22 * len(legend)) / lay.height_px)
         fmt = _tick_format(max(x1 - x0, y1 - y0))
-        xr = plotter.add_ruler([x0, y0 - 10 * s, 0.0], [x1, y0 - 10 * s, 0.0], title="x (um)",
+        xr = plotter.add_ruler([x0, y0 - 10 * s, 0.0], [x1, y0 - 10 * s, 0.0], title=AXIS_TITLES[geometry][0],
                                label_color="black", tick_color="black", number_labels=6, label_format=fmt)
         xr.SetRange(x0, x1)
         yr = plotter.add_ruler([x0 - 10 * s, y1, 0.0], [x0 - 10 * s, y0, 0.0], title="",
                                label_color="black", tick_color="black", number_labels=5, label_format=fmt)
         yr.SetRange(y1, y0)
-        plotter.add_text("y (um)", position=(10, lay.height_px - MARGIN_PX["top"] + 12), font_size=9,
+        plotter.add_text(AXIS_TITLES[geometry][1], position=(10, lay.height_px - MARGIN_PX["top"] + 12), font_size=9,
                          color="black")
         for ruler in (xr, yr):
             for prop in (ruler.GetTitleTextProperty(), ruler.GetLabelTextProperty()):
@@ -377,6 +383,7 @@ def render_run(run_dir, field: str = "theta_dot_per_ns", clim=None, crop=None, p
     run_dir = Path(run_dir)
     frames = io.read_pvd(run_dir)
     plane = io.mirror_plane_x_um(run_dir)
+    geometry = io.run_geometry(run_dir)
     if not frames:
         raise ValueError(f"run_dir={str(run_dir)!r}: no frames listed (is there a frames.pvd?)")
     if crop is not None:
@@ -400,7 +407,8 @@ def render_run(run_dir, field: str = "theta_dot_per_ns", clim=None, crop=None, p
     for t_ns, index, extent, image in binned:
         png = run_dir / "renders" / f"{field}_{index:04d}.png"
         _render_image(png, image, extent, pixel_um, fronts_at(fronts, t_ns) if fronts else None, clim, cmap,
-                      f"t = {t_ns:.4g} ns", field)
+                      f"t = {t_ns:.4g} ns" + (", rz (round spot), mirrored about the axis" if geometry == "rz" else ""),
+                      field, geometry)
         out.append(png)
     return out
 

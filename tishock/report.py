@@ -108,8 +108,9 @@ def _ns(t_ns) -> str:
 
 def format_report(summary: dict) -> str:
     exp = experiment()
+    geometry = {"planar": "planar (line spot)", "rz": "rz (round spot)"}.get(summary.get("geometry", "planar"))
     lines = [f"tishock run: {summary['scene']}, I0 = {summary['intensity_W_cm2']:.3g} W/cm^2, D = {summary['D_um']} um, "
-             f"Y = {summary['Y_GPa']} GPa, EoS {summary['eos']}",
+             f"Y = {summary['Y_GPa']} GPa, EoS {summary['eos']}" + (f", {geometry}" if summary["dim"] == 2 else ""),
              "", f"{'t ns':>5} {'wave':>8} {'quantity':>8} {'run':>9} {'paper':>9} {'diff':>8}"]
     for r in compare(summary):
         def f(v, fmt="{:9.3f}"):
@@ -119,6 +120,9 @@ def format_report(summary: dict) -> str:
     note = resolution_note(summary)
     if note:
         lines += ["", note]
+    if summary.get("geometry") == "rz":
+        lines += ["", "The paper column is the paper's planar (line-spot) SPH: the round spot's edge release converges "
+                  "on the axis, so the rz run leaves it once that release arrives (docs/rz.md)."]
     ve, err = exp[("elastic", "speed")]
     lines += ["", "Measured wave speeds (experiment):",
               f"  elastic {ve} +- {err} km/s; run: {summary['speeds']['elastic_kms'] and round(summary['speeds']['elastic_kms'], 2)}"]

@@ -351,7 +351,7 @@ class SceneRun:
         io.write_json_atomic(self.out / "summary.json", summary)
         rt = current()
         io.write_manifest(self.out, arch=rt.arch, precision=rt.precision, threads=rt.threads, particles=sim.n,
-                          steps=sim.steps, wall_s=sim.wall_s, t_end_ns=sim.t_ns, scene=sim.name,
+                          steps=sim.steps, wall_s=sim.wall_s, t_end_ns=sim.t_ns, scene=sim.name, geometry=sim.geometry,
                           mirror_plane_x_um=sim.scene.spot_x_um if sim.mirror_x is not None else None)
         self.save_checkpoint()
         if render:
@@ -435,7 +435,7 @@ def summarize(scene, sim, t, y_el, y_pl, states) -> dict:
     note = None if entered else no_wave_note(sim)
     return {
         "note": note,
-        "scene": sim.name, "dim": sim.dim, "reconstruction": sim.options.reconstruction,
+        "scene": sim.name, "dim": sim.dim, "geometry": sim.geometry, "reconstruction": sim.options.reconstruction,
         "intensity_W_cm2": scene.intensity_W_cm2, "D_um": scene.D_um,
         "Y_GPa": sim.sample.strength.Y_GPa if sim.sample.has_strength else 0.0,
         "eos": sim.sample.eos.kind, "material": sim.sample.name, "t_end_ns": sim.t_ns,

@@ -43,6 +43,7 @@ class SolverOptions:
     integrator: str = "midpoint"  # "midpoint" (one rates evaluation per step) or "heun" (two)
     reconstruction: str = "first"  # the contact states: the particles' own ("first") or extrapolated ("second")
     piston_contact: str = "stick"  # 2D: the piston holds the face ("stick") or lets it slide ("slip")
+    shock_impedance: bool = False  # sample contacts: the two-shock impedance rho (c_l + s u_close/2), not rho c_l
 
     #: the largest CFL number accepted by each integrator: the measured stability limits (docs/
     #: extremes.md: Heun ~0.9 in 2D, ~1.0 in 1D; midpoint ~0.42 in 2D, ~0.52 in 1D) over 1.4-1.5
@@ -72,7 +73,8 @@ class SolverOptions:
                                   drive_mode=drive_mode, artificial_stress=self.artificial_stress > 0,
                                   spall=any(m.spall_GPa is not None for m in materials),
                                   reconstruction=self.reconstruction, piston_contact=self.piston_contact,
-                                  periodic=periodic, mirror=mirror, geometry=geometry)
+                                  periodic=periodic, mirror=mirror, geometry=geometry,
+                                  shock_impedance=self.shock_impedance)
 
 
 @dataclass(frozen=True)
@@ -140,6 +142,7 @@ class SceneInfo:
     lagrangian_gauges_um: tuple[float, ...] = ()  # gauges riding the particles that start at these y
     intensity_W_cm2: float | None = None
     drive_starts_ns: float | None = None  # when the drive first moves the sample's face
+    geometry: str = "planar"  # 2D: "planar" or "rz" (x = r; the Simulation's own)
     rear_face_um: float | None = None  # the sample's rear free surface (axis position at t = 0); None
     # where the sample was cut short of it (trimmed: no wave reaches it by the end time)
     options: object = field(default=None, compare=False)  # the scene's description (a dataclass)
@@ -192,6 +195,13 @@ class Simulation:
                 and self.drive.probe is None):
             raise ValueError("piston_contact='slip' needs PistonDrive.probe: per column, the sample particle at the "
                              "driven face, which the column follows across the axis")
+        if options.shock_impedance:
+            without = [m.name for m in self.materials if m.eos.shock_slope is None]
+            if without:
+                raise ValueError(f"shock_impedance=True needs each material's Hugoniot slope s; the EoS of "
+                                 f"{', '.join(without)} has none (ideal gas and linear Us-up EoS have one)")
+        if scene is not None and scene.geometry != self.geometry:
+            raise ValueError(f"SceneInfo.geometry={scene.geometry!r} is not the simulation's geometry={self.geometry!r}")
         if scene is not None and not 0 <= scene.sample_material < len(self.materials):
             raise ValueError(f"SceneInfo.sample_material={scene.sample_material!r} is not allowed; it must index one "
                              f"of the {len(self.materials)} materials")
@@ -224,6 +234,7 @@ class Simulation:
         str_params = np.array([m.strength.params() if m.has_strength else (0.0, 0.0, 0.0, 0.0)
                                for m in self.materials])
         limits = np.array([m.tension_limits() for m in self.materials])  # P floor, c^2 floor, spall
+        slopes = np.array([m.eos.shock_slope or 0.0 for m in self.materials])
         D0 = float(np.max(p.spacing_um(self.geometry)))
         cell0 = self._cell_size(D0)
         lo, hi = self._padded_bounds(p.x.min(axis=0), p.x.max(axis=0), cell0)
@@ -231,7 +242,8 @@ class Simulation:
         self.solver = pool.take(switches, self.rt.real, self.n, capacity, drive.values.shape)
         self._hand_back = weakref.finalize(self, pool.give_back, self.solver)
         self.solver.load(self.n, options.h_factor, options.cfl, options.artificial_stress, self.periodic_x,
-                         self.mirror_x, eos_params, str_params, limits, drive.values, drive.t0_ns, drive.dt_ns, probe)
+                         self.mirror_x, eos_params, str_params, limits, drive.values, drive.t0_ns, drive.dt_ns, probe,
+                         slopes)
         self.state = self.solver.s
         arrays = dict(x=p.x, U=p.U, rho=p.rho, e=p.e, mass=p.mass, mat=p.mat, drive=p.drive, kn=np.ones(self.n))
         if self.strength:

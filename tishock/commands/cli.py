@@ -162,6 +162,9 @@ def build_parser() -> argparse.ArgumentParser:
         dia.add_argument("--interpolation", choices=["arrival", "plain"], default="arrival",
                          help="v_P(t, I) between the table's intensities (default arrival-aligned)")
         if dim == 2:
+            dia.add_argument("--geometry", choices=["planar", "rz"], default="planar",
+                             help="planar: the paper's line spot (plane strain); rz: the experiment's round spot "
+                                  "(axisymmetric about the spot axis, r = 0..width/2; docs/rz.md)")
             dia.add_argument("--width-um", type=_positive_float, default=630.0)
             dia.add_argument("--depth-um", type=_positive_float, default=240.0,
                              help="sample thickness along the shock (default 240 um; the experiment's target: 210)")
@@ -273,7 +276,8 @@ def diamond_scene(args):
     else:
         base = None
         dim = 1 if args.scene == "diamond-1d" else 2
-        extra = {"width_um": args.width_um, "depth_um": args.depth_um} if dim == 2 else {"length_um": args.length_um}
+        extra = ({"width_um": args.width_um, "depth_um": args.depth_um, "geometry": args.geometry} if dim == 2
+                 else {"length_um": args.length_um})
         options = dict(dim=dim, intensity_W_cm2=args.intensity, D_um=args.D_um, t_end_ns=args.t_end_ns,
                        Y_GPa=args.Y_GPa, eos=args.eos, profiles=args.profiles, extrapolate=args.extrapolate,
                        interpolation=args.interpolation, artificial_stress=args.artificial_stress,

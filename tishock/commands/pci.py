@@ -117,7 +117,7 @@ def _sample(run: Path, frame: Path) -> pci.Sample:
     points, data = io.read_frame(frame)
     axis = plane if plane is not None else 0.5 * (points[:, 0].min() + points[:, 0].max())
     return pci.sample_from_frame(points, data, scene.D_um, scene.build_material().rho0, scene.h_factor,
-                                 axis, plane is not None)
+                                 axis, plane is not None, rings=scene.geometry == "rz")
 
 
 def _window(args, sample: pci.Sample, optics: pci.Optics, t_ns: float) -> tuple[float, ...]:
@@ -228,6 +228,9 @@ def main(argv=None) -> int:
     try:  # every check before any image is computed or any file written
         frames = _frames(run, args.t_ns)
         optics = _check_optics(args)
+        if io.run_geometry(run) == "rz" and optics.geometry != "axisymmetric":
+            raise ValueError(f"--geometry={optics.geometry} is not allowed on RUN_DIR={str(run)!r}: it is an rz run "
+                             "(the round spot), whose r-z field is projected as it is (--geometry axisymmetric)")
         jobs = []
         for t_ns, frame in frames:
             sample = _sample(run, frame)
