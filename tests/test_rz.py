@@ -198,3 +198,37 @@ def test_rz_refuses_what_it_cannot_take(f64):
     gmg = M.get("diamond_gmg")
     with pytest.raises(ValueError, match="shock_impedance=True needs each material's Hugoniot slope"):
         Simulation(ParticleSet.lattice(1, [0.0], [8], 0.1, gmg.rho0), [gmg], options=SolverOptions(shock_impedance=True))
+
+
+def test_the_round_spot_run_and_its_report(tmp_path, monkeypatch, capsys):
+    """`tishock run diamond-2d --geometry rz` at D = 4 against the planar run at the same D: the
+    same axis states until the spot edge's release reaches the axis (3 and 5 ns, within 0.5 %;
+    measured equal to the printed digits), then the round spot's release, converging on the
+    axis, ends the plastic front sooner (measured at D = 4 / 2: 10.55 ns against 11.65 / 11.55);
+    summary.json, manifest.json and the report name the geometry, the renders exist (mirrored
+    about the axis)."""
+    import json
+
+    from conftest import use_runtime
+    from tishock import runtime
+    from tishock.commands import cli
+
+    use_runtime("f64")
+    monkeypatch.setattr(runtime, "init", lambda arch, precision, threads: runtime.current())
+    summaries = {}
+    for geometry in ("rz", "planar"):
+        out = tmp_path / geometry
+        extra = [] if geometry == "rz" else ["--no-render"]
+        assert cli.main(["run", "diamond-2d", "--D-um", "4", "--geometry", geometry, "--out", str(out), *extra]) == 0
+        summaries[geometry] = json.loads((out / "summary.json").read_text())
+        assert summaries[geometry]["geometry"] == geometry
+        assert json.loads((out / "manifest.json").read_text())["geometry"] == geometry
+    capsys.readouterr()
+    assert cli.main(["report", str(tmp_path / "rz")]) == 0
+    assert "rz (round spot)" in capsys.readouterr().out
+    assert (tmp_path / "rz" / "renders" / "theta_dot_per_ns_0004.png").exists()
+    rz, planar = (summaries[g]["waves"] for g in ("rz", "planar"))
+    for a, b in zip(rz[:2], planar[:2]):
+        for q in ("u_kms", "rho_gcc", "P_GPa"):
+            assert a["plastic"][q] == pytest.approx(b["plastic"][q], rel=0.005)
+    assert summaries["rz"]["plastic_vanishes_ns"] < summaries["planar"]["plastic_vanishes_ns"]

@@ -35,12 +35,15 @@ WIDTH_CELLS = 200  # slab width in particles (periodic along x)
 TENSION = ("on", "off")
 INTEGRATORS = ("midpoint", "heun")
 RECONSTRUCTIONS = ("first", "second")
+GEOMETRIES = ("planar", "rz")
 
 
 def bench_case(n: int, precision: str, threads: int | None, arch: str = "cpu", steps: int = 8,
-               tension: str = "on", integrator: str | None = None, reconstruction: str | None = None) -> dict:
+               tension: str = "on", integrator: str | None = None, reconstruction: str | None = None,
+               geometry: str = "planar") -> dict:
     """One measurement: returns a row with n, precision, threads, arch, tension, integrator,
-    reconstruction, particle_steps_per_s, ..."""
+    reconstruction, geometry, particle_steps_per_s, ... (rz: the same slab as rings about the
+    axis out to a frictionless wall, where the planar slab is periodic)."""
     import dataclasses
 
     from tishock import runtime
@@ -57,7 +60,7 @@ def bench_case(n: int, precision: str, threads: int | None, arch: str = "cpu", s
     # every particle does the whole step (the wave has just entered the slab): nothing skipped
     options = dataclasses.replace(scene.solver_options(), skip_at_rest=False)
     sim = piston.setup(scene.build_material(), u_p_kms=3.0, length_um=rows * D, D_um=D, dim=2, width_um=WIDTH_CELLS * D,
-                       options=options)
+                       options=options, geometry=geometry)
     sim.step()
     compile_s = time.perf_counter() - t0
     sim.step()
@@ -71,7 +74,8 @@ def bench_case(n: int, precision: str, threads: int | None, arch: str = "cpu", s
     # classes: tishock.kernels.pool), over the particles they hold
     grid_bytes = 4 * (2 * sim.grid.particle_capacity + 3 * sim.grid.capacity)
     row = {"n": sim.n, "precision": precision, "threads": rt.threads, "arch": rt.arch, "tension": tension,
-           "integrator": scene.integrator, "reconstruction": scene.reconstruction, "particle_steps_per_s": sim.n / per_step, "step_s_median": per_step,
+           "integrator": scene.integrator, "reconstruction": scene.reconstruction, "geometry": geometry,
+           "particle_steps_per_s": sim.n / per_step, "step_s_median": per_step,
            "step_s_min": min(times), "compile_s": compile_s,
            "bytes_per_particle": (sim.state.bytes_per_particle() * sim.state.capacity + grid_bytes) / sim.n}
     sim.close()
@@ -88,20 +92,22 @@ def cost_exponent(rows: list[dict]) -> float | None:
 
 
 def run(sizes, precisions, threads_list, arch: str, tensions=("on",), integrators=(None,),
-        reconstructions=(None,)) -> list[dict]:
-    """Every variant (tension x integrator x reconstruction) at every size, precision and thread
-    count; the cost exponent of each variant over the sizes."""
+        reconstructions=(None,), geometries=("planar",)) -> list[dict]:
+    """Every variant (tension x integrator x reconstruction x geometry) at every size, precision
+    and thread count, the variants alternated at each size; the cost exponent of each variant
+    over the sizes."""
     rows = []
     for precision in precisions:
         for threads in threads_list:
             groups: dict = {}
             for n in sizes:
-                for tension, integrator, reconstruction in itertools.product(tensions, integrators, reconstructions):
+                for tension, integrator, reconstruction, geometry in itertools.product(tensions, integrators,
+                                                                                       reconstructions, geometries):
                     row = bench_case(n, precision, threads, arch, tension=tension, integrator=integrator,
-                                     reconstruction=reconstruction)
-                    groups.setdefault((tension, row["integrator"], row["reconstruction"]), []).append(row)
+                                     reconstruction=reconstruction, geometry=geometry)
+                    groups.setdefault((tension, row["integrator"], row["reconstruction"], geometry), []).append(row)
                     print(f"  n={row['n']:>9,d} {precision} threads={row['threads']} {row['arch']} tension "
-                          f"{tension} {row['integrator']} {row['reconstruction']} order: "
+                          f"{tension} {row['integrator']} {row['reconstruction']} order {geometry}: "
                           f"{row['particle_steps_per_s']:.3g} particle-steps/s, "
                           f"{row['step_s_median'] * 1e3:.1f} ms/step, compile {row['compile_s']:.1f} s, "
                           f"{row['bytes_per_particle']:.0f} B/particle", flush=True)
@@ -125,19 +131,22 @@ def main(argv=None) -> int:
                    help="time integrator (repeatable; default the scenes')")
     p.add_argument("--reconstruction", action="append", choices=list(RECONSTRUCTIONS),
                    help="contact states' order (repeatable; default the scenes')")
+    p.add_argument("--geometry", action="append", choices=list(GEOMETRIES),
+                   help="the slab planar (periodic) or as rings about an axis (rz) (repeatable; default planar)")
     p.add_argument("--json", metavar="FILE", type=output_file, help="write the rows as a JSON list")
     args = p.parse_args(argv)
     sizes = args.n or list(DEFAULT_N)
     threads = args.threads or ([1, 2] if args.arch == "cpu" else [None])
     rows = run(sizes, args.precision or ["f64", "f32"], threads, args.arch, args.tension or ["on"],
-               args.integrator or [None], args.reconstruction or [None])
-    print(f"{'n':>9} {'prec':>4} {'thr':>3} {'arch':>6} {'tension':>7} {'integ':>8} {'order':>6} {'Mpart-steps/s':>13} "
+               args.integrator or [None], args.reconstruction or [None], args.geometry or ["planar"])
+    print(f"{'n':>9} {'prec':>4} {'thr':>3} {'arch':>6} {'tension':>7} {'integ':>8} {'order':>6} {'geom':>6} "
+          f"{'Mpart-steps/s':>13} "
           f"{'ms/step':>8} "
           f"{'compile s':>9} {'B/part':>6} {'exponent':>8}")
     for r in rows:
         k = "-" if r["cost_exponent"] is None else f"{r['cost_exponent']:.2f}"
         print(f"{r['n']:>9} {r['precision']:>4} {r['threads']:>3} {r['arch']:>6} {r['tension']:>7} {r['integrator']:>8} "
-              f"{r['reconstruction']:>6} "
+              f"{r['reconstruction']:>6} {r['geometry']:>6} "
               f"{r['particle_steps_per_s'] / 1e6:>13.3f} "
               f"{r['step_s_median'] * 1e3:>8.1f} {r['compile_s']:>9.1f} {r['bytes_per_particle']:>6.0f} {k:>8}")
     if args.json:
