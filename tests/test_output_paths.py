@@ -14,6 +14,7 @@ WRITERS = [
     ("fit", ["--out", "{file}/sub"], "--out"),
     ("sweep", ["base.toml", "--set", "Y_GPa=50", "--out", "{file}"], "--out"),
     ("pci", ["{path}"], "run_dir"),
+    ("pci", ["--out", "{file}/sub", "{path}"], "--out"),
     ("pci_image", ["shot.png", "--out", "{file}"], "--out"),
     ("eos", ["fit", "--out", "{path}/eos.json"], "--out"),
     ("eos", ["plot", "{path}/eos.png"], "out"),

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from tishock import io, pci
-from tishock.commands.paths import run_folder
+from tishock.commands.paths import output_folder, run_folder
 
 #: the Henke tables' span (keV)
 E_RANGE_KEV = (0.03, 30.0)
@@ -57,6 +57,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--window", type=float, nargs=4, metavar=("X0", "X1", "Y0", "Y1"), default=None,
                    help="imaged region, um (default: the spot axis +-50 um, the sample's depth)")
     p.add_argument("--band-um", type=_positive, default=10.0, help="width of the lineout band about the axis")
+    p.add_argument("--out", type=output_folder, default=None,
+                   help="folder of the images, lineouts and fronts.json (default RUN_DIR/pci)")
     p.add_argument("--thickness-um", type=_positive, default=pci.THICKNESS_UM, help="sample along the beam")
     p.add_argument("--material", default="C", help="chemical formula for delta, beta (default C)")
     p.add_argument("--bandwidth", type=_nonnegative, default=0.0, help="relative FWHM of the spectrum (default 0)")
@@ -238,7 +240,7 @@ def main(argv=None) -> int:
     except ValueError as err:
         print(f"tishock pci: error: {err}", file=sys.stderr)
         return 2
-    out = run / "pci"
+    out = Path(args.out) if args.out is not None else run / "pci"
     fresnel = math.sqrt(pci.wavelength_nm(optics.E_keV) * 1e-3 * optics.z_mm * 1e3)
     delta, beta = pci.optical_constants(optics.material, optics.E_keV)
     report, rows = [], []
