@@ -29,3 +29,22 @@ def f64():
 @pytest.fixture
 def f32():
     return use_runtime("f32")
+
+
+@pytest.fixture
+def tishock(monkeypatch, capsys):
+    """tishock.commands.cli.main in-process on the tests' CPU runtime: argv -> (exit code, stdout, stderr)."""
+    from tishock.commands import cli
+
+    use_runtime("f64")
+    monkeypatch.setattr(runtime, "init", lambda arch, precision, threads: runtime.current())
+
+    def run(*argv):
+        try:
+            code = cli.main([str(a) for a in argv])
+        except SystemExit as exit_:  # argparse
+            code = exit_.code
+        out = capsys.readouterr()
+        return code, out.out, out.err
+
+    return run

@@ -21,22 +21,6 @@ from tishock.simulation import SimulationError
 RUN_1D = ["run", "diamond-1d", "--D-um", "1.0", "--no-render"]
 
 
-@pytest.fixture
-def tishock(monkeypatch, capsys):
-    """tishock.commands.cli.main in-process on the tests' CPU runtime: argv -> (exit code, stdout, stderr)."""
-    use_runtime("f64")
-    monkeypatch.setattr(runtime, "init", lambda arch, precision, threads: runtime.current())
-
-    def run(*argv):
-        try:
-            code = cli.main([str(a) for a in argv])
-        except SystemExit as exit_:  # argparse
-            code = exit_.code
-        out = capsys.readouterr()
-        return code, out.out, out.err
-
-    return run
-
 
 @pytest.fixture(scope="module")
 def stopped_run(tmp_path_factory):

@@ -75,15 +75,15 @@ def test_homologous_radial_expansion(f64, where):
     a, t_end = 0.02, 2.0
     f, U = _homologous_expansion(mat, a, t_end)
     growth = 1.0 + a * t_end
-    assert np.allclose(f["rho"], mat.rho0 / growth ** 2, rtol=2e-5)
+    assert np.allclose(f["rho"], mat.rho0 / growth ** 2, rtol=1e-7)  # measured 1.0e-9 (the midpoint rule's time error)
     assert np.allclose(f["x"][:, 0], U[:, 0] / a * growth, rtol=1e-12)
     S = f["S"]
     S_tt = -(S[:, 0] + S[:, 1])
     if where == "elastic":
         strain = math.log(growth)
-        assert np.allclose(S[:, 0], 2 / 3 * G * strain, rtol=1e-4)
-        assert np.allclose(S_tt, 2 / 3 * G * strain, rtol=1e-4)
-        assert np.allclose(S[:, 1], -4 / 3 * G * strain, rtol=1e-4)
+        assert np.allclose(S[:, 0], 2 / 3 * G * strain, rtol=1e-6)  # measured 1.3e-8 for each component
+        assert np.allclose(S_tt, 2 / 3 * G * strain, rtol=1e-6)
+        assert np.allclose(S[:, 1], -4 / 3 * G * strain, rtol=1e-6)
         assert np.max(np.abs(S[:, 2])) < 1e-9 * G * strain
     else:
         sigma_e = np.sqrt(1.5 * (S[:, 0] ** 2 + S[:, 1] ** 2 + S_tt ** 2 + 2 * S[:, 2] ** 2))
@@ -200,7 +200,7 @@ def test_rz_refuses_what_it_cannot_take(f64):
         Simulation(ParticleSet.lattice(1, [0.0], [8], 0.1, gmg.rho0), [gmg], options=SolverOptions(shock_impedance=True))
 
 
-def test_the_round_spot_run_and_its_report(tmp_path, monkeypatch, capsys):
+def test_the_round_spot_run_and_its_report(tmp_path, tishock):
     """`tishock run diamond-2d --geometry rz` at D = 4 against the planar run at the same D: the
     same axis states until the spot edge's release reaches the axis (3 and 5 ns, within 0.5 %;
     measured equal to the printed digits), then the round spot's release, converging on the
@@ -209,23 +209,17 @@ def test_the_round_spot_run_and_its_report(tmp_path, monkeypatch, capsys):
     about the axis)."""
     import json
 
-    from conftest import use_runtime
-    from tishock import runtime
-    from tishock.commands import cli
-
-    use_runtime("f64")
-    monkeypatch.setattr(runtime, "init", lambda arch, precision, threads: runtime.current())
     summaries = {}
     for geometry in ("rz", "planar"):
         out = tmp_path / geometry
         extra = [] if geometry == "rz" else ["--no-render"]
-        assert cli.main(["run", "diamond-2d", "--D-um", "4", "--geometry", geometry, "--out", str(out), *extra]) == 0
+        code, _, err = tishock("run", "diamond-2d", "--D-um", "4", "--geometry", geometry, "--out", out, *extra)
+        assert code == 0, err
         summaries[geometry] = json.loads((out / "summary.json").read_text())
         assert summaries[geometry]["geometry"] == geometry
         assert json.loads((out / "manifest.json").read_text())["geometry"] == geometry
-    capsys.readouterr()
-    assert cli.main(["report", str(tmp_path / "rz")]) == 0
-    assert "rz (round spot)" in capsys.readouterr().out
+    code, out, _ = tishock("report", tmp_path / "rz")
+    assert code == 0 and "rz (round spot)" in out
     assert (tmp_path / "rz" / "renders" / "theta_dot_per_ns_0004.png").exists()
     rz, planar = (summaries[g]["waves"] for g in ("rz", "planar"))
     for a, b in zip(rz[:2], planar[:2]):

@@ -6,10 +6,8 @@ import json
 import numpy as np
 import pytest
 
-from conftest import use_runtime
 from helpers import MIDPOINT_BOOKS
-from tishock import io, runtime
-from tishock.commands import cli
+from tishock import io
 
 #: the ablator's shock reaches the diamond at 1.73 ns at 6e12 W/cm^2 (the built-in profile table)
 DRIVE_STARTS_NS = 1.73
@@ -17,19 +15,6 @@ DRIVE_STARTS_NS = 1.73
 SCENES = {1: ["diamond-1d", "--D-um", "1.0"],
           2: ["diamond-2d", "--D-um", "4.0", "--width-um", "200", "--depth-um", "100"]}
 
-
-@pytest.fixture
-def tishock(monkeypatch, capsys):
-    """tishock.commands.cli.main in-process on the tests' CPU runtime: argv -> (exit code, stdout, stderr)."""
-    use_runtime("f64")  # started before init is replaced: use_runtime itself calls it
-    monkeypatch.setattr(runtime, "init", lambda arch, precision, threads: runtime.current())
-
-    def run(*argv):
-        code = cli.main([str(a) for a in argv])
-        out = capsys.readouterr()
-        return code, out.out, out.err
-
-    return run
 
 
 @pytest.mark.parametrize("dim, t_end_ns", [(1, 0.05), (1, 0.25), (1, 1.0), (1, 2.45), (2, 0.3), (2, 2.45)],
