@@ -240,7 +240,6 @@ class KernelSwitches:
     mirror: bool  # symmetry planes x = a, b bound the domain (2D)
     geometry: str  # 2D: "planar" (plane strain) or "rz" (axisymmetric about x = 0, the plane a); 1D: "planar"
     shock_impedance: bool  # sample contacts solved with the two-shock impedance (module docstring)
-    open_interfaces: bool = False  # materials of different contact groups touch without tension (layers that separate)
 
     def __post_init__(self):
         for kind in self.eos_kinds:
@@ -292,7 +291,7 @@ class ContactSPH:
         self.mat_pmin, self.mat_c2_floor = (fs.field(real, cap) for _ in range(2))
         self.mat_spall = fs.field(ti.types.vector(2, real), cap)  # (spall strength, tensile-mean flag)
         self.mat_slope = fs.field(real, cap)  # the Hugoniot's Us-up slope s (the two-shock impedance)
-        self.mat_group = fs.field(ti.i32, cap)  # contact group: across groups no tension (open_interfaces)
+        self.mat_group = fs.field(ti.i32, cap)  # contact group: across groups no tension (open interfaces)
         self.drive_table = fs.field(real, self.drive_capacity)
         self.drive_probe = fs.field(ti.i32, cols)
         self.drive_col_v, self.drive_col_P = (fs.field(real, cols) for _ in range(2))
@@ -341,8 +340,8 @@ class ContactSPH:
         numbers, the materials' tables (a row each, at most MATERIAL_CAPACITY) and the drive
         table v[column, k] at t0 + k dt, each material's Hugoniot slope s (the two-shock
         impedance's), its EoS kind (one of the switches' eos_kinds) and its contact group
-        (default all 0: with ``open_interfaces``, a contact between two groups carries no
-        tension)."""
+        (default all 0: a contact between two groups carries no tension; the groups are values,
+        not a switch, so a scene with open interfaces shares its kernels with one without)."""
         table = np.atleast_2d(np.asarray(drive_values, dtype=np.float64))
         if table.shape[1] < 2:
             table = np.repeat(table, 2, axis=1)
@@ -1008,20 +1007,18 @@ class ContactSPH:
         contact of a failed particle that would pull opened (no traction; :meth:`pair_terms`
         then takes out its volume change and work, while it stays in the normalisation B, so the
         volume change of the closed contacts is not scaled up to complete the missing ones). The
-        failure flags are read only for a contact in tension. With ``open_interfaces`` a contact
+        failure flags are read only for a contact in tension. A contact
         between two materials of different contact groups (layers that may separate: a flyer, a
         window that is not glued) opens the same way where it would pull: the interface carries
         compression and no tension."""
         sn = ti.min(sn, -ti.max(self.mat_pmin[self.s.mat[i]], self.mat_pmin[self.s.mat[j]]))
         opened = False
-        if ti.static(self.cfg.spall or self.cfg.open_interfaces):
-            if sn > 0.0:
-                if ti.static(self.cfg.spall):
-                    opened = self.s.failed[i] + self.s.failed[j] > 0
-                if ti.static(self.cfg.open_interfaces):
-                    opened = opened or self.mat_group[self.s.mat[i]] != self.mat_group[self.s.mat[j]]
-                if opened:
-                    sn = 0.0
+        if sn > 0.0:
+            opened = self.mat_group[self.s.mat[i]] != self.mat_group[self.s.mat[j]]
+            if ti.static(self.cfg.spall):
+                opened = opened or self.s.failed[i] + self.s.failed[j] > 0
+            if opened:
+                sn = 0.0
         return sn, opened
 
     @ti.func

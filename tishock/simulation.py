@@ -65,17 +65,17 @@ class SolverOptions:
         check_choice("piston_contact", self.piston_contact, sph.PISTON_CONTACTS)
 
     def kernel_switches(self, dim: int, materials: list[Material], drive_mode: str, periodic: bool, mirror: bool,
-                        geometry: str = "planar", open_interfaces: bool = False):
+                        geometry: str = "planar"):
         """The kernels' compile-time choices for these options and a scene's dimension, materials,
-        drive, boundaries, geometry and whether materials of different contact groups touch
-        (tishock.kernels.sph.KernelSwitches)."""
+        drive, boundaries and geometry (tishock.kernels.sph.KernelSwitches; contact groups, open
+        interfaces, are values)."""
         return sph.KernelSwitches(dim=dim, eos_kinds=tuple(sorted({m.eos.kind for m in materials})),
                                   strength=any(m.has_strength for m in materials), continuity=self.continuity,
                                   drive_mode=drive_mode, artificial_stress=self.artificial_stress > 0,
                                   spall=any(m.spall_GPa is not None for m in materials),
                                   reconstruction=self.reconstruction, piston_contact=self.piston_contact,
                                   periodic=periodic, mirror=mirror, geometry=geometry,
-                                  shock_impedance=self.shock_impedance, open_interfaces=open_interfaces)
+                                  shock_impedance=self.shock_impedance)
 
 
 @dataclass(frozen=True)
@@ -240,8 +240,7 @@ class Simulation:
         neighbour grid laid over the particles."""
         drive, options = self.drive, self.options
         switches = options.kernel_switches(self.dim, self.materials, drive.mode, self.periodic_x is not None,
-                                           self.mirror_x is not None, self.geometry,
-                                           open_interfaces=len(set(self.contact_groups.tolist())) > 1)
+                                           self.mirror_x is not None, self.geometry)
         eos_params = _pad_rows([m.eos.params() for m in self.materials])
         str_params = np.array([m.strength.params() if m.has_strength else (0.0,) * Strength.N_PARAMS
                                for m in self.materials])
