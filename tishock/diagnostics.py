@@ -6,6 +6,7 @@ the same on a live run, a frame read back from disk, or a test's synthetic data.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -121,10 +122,14 @@ class WaveState:
     rho_gcc: float
     P_GPa: float
     sigma_yy_GPa: float
+    #: the precursor: the length of the plateau its state is read over (wave_structure); nan for
+    #: a plastic wave
+    plateau_um: float = math.nan
 
     def as_dict(self) -> dict:
         return {"y_um": self.y_um, "u_kms": self.u_kms, "rho_gcc": self.rho_gcc, "P_GPa": self.P_GPa,
-                "sigma_yy_GPa": self.sigma_yy_GPa}
+                "sigma_yy_GPa": self.sigma_yy_GPa,
+                "plateau_um": None if math.isnan(self.plateau_um) else self.plateau_um}
 
 
 def _state_at(prof: Profile, mask) -> tuple[float, float, float, float]:
@@ -136,7 +141,29 @@ def _state_at(prof: Profile, mask) -> tuple[float, float, float, float]:
 #: this fraction is the overtaken plastic wave's remnant, not the precursor plateau (the plateau is
 #: flat to 1e-4; the remnant of the 1D column at 12 ns is 1-2 % denser)
 REMNANT_RHO_FRACTION = 5e-3
+#: the precursor plateau, where no plastic wave bounds it: the material behind the elastic front
+#: whose velocity stays within this fraction of the front's top (a release that has reached the
+#: precursor is not its state)
+PLATEAU_TOLERANCE = 0.02
 
+
+def precursor_plateau(y_um: np.ndarray, u_kms: np.ndarray, lo_um: float, y_front_um: float, D_um: float) -> float:
+    """Where the plateau behind an elastic front at y_front_um begins (um, at least lo_um): the
+    front's top u_top is the median velocity 2-6 D behind the front (past its rise); the plateau
+    reaches back from there over the contiguous points with |u - u_top| <= PLATEAU_TOLERANCE u_top.
+    Where a release has reached the precursor, the plateau is short or empty (its start then lies
+    at or near the top, 2 D behind the front)."""
+    top = (y_um >= y_front_um - 6 * D_um) & (y_um <= y_front_um - 2 * D_um) & (y_um >= lo_um)
+    start = max(lo_um, y_front_um - 2 * D_um)
+    if not np.any(top):
+        return start
+    u_top = float(np.median(u_kms[top]))
+    behind = np.flatnonzero((y_um >= lo_um) & (y_um <= y_front_um - 2 * D_um))[::-1]  # from the front back
+    for k in behind:
+        if abs(u_kms[k] - u_top) > PLATEAU_TOLERANCE * abs(u_top):
+            break
+        start = float(y_um[k])
+    return start
 
 def wave_structure(prof: Profile, u_hel_kms: float, D_um: float, min_split_um: float | None = None,
                    min_plastic_kms: float | None = None,
@@ -159,8 +186,11 @@ def wave_structure(prof: Profile, u_hel_kms: float, D_um: float, min_split_um: f
     plateau is at least min_split_um long (default 5 D); a single
     wave that has not split is reported as the plastic one (as the paper's Table 1 does at 3 ns).
     States: the median over the middle of the precursor plateau (from the plastic front, or where
-    no plastic wave is left, from the last point compressed past the HEL, to the elastic front);
-    the plastic state around the velocity peak (3 D either side).
+    no plastic wave is left, the part of the material behind the front from the last point
+    compressed past the HEL on whose velocity stays at the front's top, :func:`precursor_plateau`);
+    the plastic state around the velocity peak (3 D either side). The precursor's ``plateau_um``
+    says how long the plateau is: shorter than min_split_um, there is none (a release has
+    reached the front) and its state is the front's top, not a plateau state.
     """
     min_split = 5 * D_um if min_split_um is None else min_split_um
     delta = 0.1 * u_hel_kms + 0.05 if min_plastic_kms is None else min_plastic_kms
@@ -201,11 +231,14 @@ def wave_structure(prof: Profile, u_hel_kms: float, D_um: float, min_split_um: f
             past |= prof.rho_gcc > rho_hel_gcc * (1.0 + REMNANT_RHO_FRACTION)
         above = np.flatnonzero(past & (y < y_e))
         lo = float(y[above[-1]]) if len(above) else float(y[np.flatnonzero(u > 0.5 * u_el)[0]])
+        lo = precursor_plateau(y, u, lo, y_e, D_um)
     gap = y_e - lo
     mid = (y >= lo + 0.3 * gap) & (y <= lo + 0.7 * gap)
+    if plastic is None and gap < min_split:  # no plateau: the front's top
+        mid = (y >= y_e - 6 * D_um) & (y <= y_e - 2 * D_um)
     if not np.any(mid):
         mid = (y >= lo) & (y <= y_e)
-    elastic = WaveState(y_e, *_state_at(prof, mid))
+    elastic = WaveState(y_e, *_state_at(prof, mid), plateau_um=gap)
     if plastic is not None and plastic.rho_gcc <= elastic.rho_gcc:
         plastic = None  # faster but not denser than the precursor: a free-surface reflection, not a plastic wave
     return elastic, plastic

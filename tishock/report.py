@@ -126,6 +126,19 @@ def free_surface_lines(fs: dict) -> list[str]:
                     f"{g(fs['delta_kms'], 'km/s')}; elastic reading {g(fs['spall_strength_elastic_GPa'], 'GPa')})"]
 
 
+def plateau_lines(summary: dict) -> list[str]:
+    """A line for each time whose precursor state is not a plateau state: its plateau is shorter
+    than 5 D (tishock.diagnostics.wave_structure), because a release has reached the front, so
+    the state is the front's top and not the precursor's (or the HEL)."""
+    out = []
+    for w in summary["waves"]:
+        el = w["elastic"]
+        if el is not None and el.get("plateau_um") is not None and el["plateau_um"] < 5 * summary["D_um"]:
+            out.append(f"  t = {w['t_ns']:g} ns: no precursor plateau ({el['plateau_um']:.2g} um behind the front): "
+                       "a release has reached it; the elastic state is the front's top, not the precursor's")
+    return out
+
+
 def _ns(t_ns) -> str:
     """A time for the report: "11.65 ns", or "-" where there is none (the front never vanished)."""
     return "-" if t_ns is None else f"{t_ns:.4g} ns"
@@ -154,6 +167,7 @@ def format_target_report(summary: dict) -> str:
             text = "-" if st is None else (f"y {st['y_um']:.1f} um, u {st['u_kms']:.3f} km/s, rho {st['rho_gcc']:.3f}, "
                                            f"P {st['P_GPa']:.3g} GPa, V {g(st['V_kms'], '{:.2f}')} km/s")
             lines.append(f"  t = {w['t_ns']:5.1f} ns {wave:>8}: {text}")
+    lines += plateau_lines(summary)
     if summary.get("note"):
         lines.append(f"  {summary['note']}")
     if summary.get("interfaces"):
@@ -190,6 +204,7 @@ def format_report(summary: dict) -> str:
             return f"{'-':>9}" if v is None else fmt.format(v)
         d = "       -" if r["rel_diff"] is None else f"{100 * r['rel_diff']:+7.1f}%"
         lines.append(f"{r['t_ns']:5.1f} {r['wave']:>8} {r['quantity']:>8} {f(r['run'])} {f(r['paper'])} {d}")
+    lines += plateau_lines(summary)
     note = resolution_note(summary)
     if note:
         lines += ["", note]

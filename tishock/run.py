@@ -216,14 +216,15 @@ class Interrupted(RuntimeError):
 
 CHECKPOINT = Path("checkpoints") / "latest.npz"
 _PROFILE_FIELDS = ("y_um", "u_kms", "rho_gcc", "P_GPa", "e_MJkg", "sigma_yy_GPa")
-_WAVE_FIELDS = ("y_um", "u_kms", "rho_gcc", "P_GPa", "sigma_yy_GPa")
+_WAVE_FIELDS = ("y_um", "u_kms", "rho_gcc", "P_GPa", "sigma_yy_GPa", "plateau_um")
 
 
 def _wave_array(w) -> np.ndarray:
-    return np.full(5, np.nan) if w is None else np.array([getattr(w, k) for k in _WAVE_FIELDS])
+    return np.full(len(_WAVE_FIELDS), np.nan) if w is None else np.array([getattr(w, k) for k in _WAVE_FIELDS])
 
 
 def _wave_from(a) -> dg.WaveState | None:
+    """A wave state from its checkpoint row (a checkpoint of an earlier version has no plateau)."""
     return None if np.isnan(a[0]) else dg.WaveState(*[float(v) for v in a])
 
 
