@@ -13,7 +13,13 @@ Drives (``drive``):
   layer moves at v(t), the table ``drive_t_ns`` / ``drive_values`` (km/s), held after its end;
 - ``pressure``: the face of the first layer is pushed with P(t) (GPa, the same table);
 - ``impact``: no piston; the layers move at their own initial velocities (a flyer onto a
-  target, a plate onto a wall).
+  target, a plate onto a wall);
+- ``laser``: the first layer is the ablator; its face is pushed with the ablation pressure of
+  the laser (:class:`Laser`: scenarios.ablator.AblationPressure, the calibrated Lindl scaling
+  that made the shipped v_P tables) at the spot's intensity I(x) (planar) or I(r) (rz) about the
+  axis: a column of piston particles per particle column across the spot, each pushing with
+  its own P(t, I). The ablator is hydrodynamic and cavitates (P >= 0), as in the ablator scene:
+  released into vacuum it is a hot plasma.
 
 ``rear`` "free" leaves the last layer's rear face free; "wall" puts a rigid wall behind it (not
 with a pressure drive). In 2D the target is symmetric about its axis x = 0: the planar target
@@ -36,18 +42,25 @@ import numpy as np
 
 from tishock import io
 from tishock import materials as mat_lib
+from tishock.ablator import spot_intensity
 from tishock.checks import check_keys, is_number
 from tishock.kernels.sph import MATERIAL_CAPACITY
 from tishock.materials import Material
 from tishock.particles import ParticleSet
+from tishock.scenarios.ablator import AblationPressure
 from tishock.simulation import PistonDrive, SceneInfo, Simulation, SolverOptions
 
 GEOMETRIES = ("1d", "planar", "rz")
-DRIVES = ("velocity", "pressure", "impact")
+DRIVES = ("velocity", "pressure", "impact", "laser")
 INTERFACES = ("bonded", "open")
 REARS = ("free", "wall")
 #: the thinnest layer, in particle sizes D
 MIN_LAYER_PARTICLES = 4
+#: a laser drive's solver options unless the scene sets its own: those of the ablator scene that
+#: made the shipped v_P tables (scenarios.ablator), on which the ablation pressure was calibrated;
+#: with the defaults ("average", midpoint) the ablator-diamond interface of the 6e12 W/cm^2
+#: column peaks 10 % lower (D = 0.1 um)
+LASER_OPTIONS = {"continuity": "contact", "integrator": "heun"}
 
 
 def _bad(name: str, value, allowed: str):
@@ -85,6 +98,59 @@ class Layer:
 
 
 @dataclass(frozen=True)
+class Laser:
+    """The laser drive (a scene file's [scene.laser] table, its ablation pressure's numbers in
+    [scene.laser.pressure]): peak intensity I0 (W/cm^2) of a super-Gaussian spot
+    I(r) = I0 exp(-(r^2 / (2 R0^2))^order) about the axis (tishock.ablator.spot_intensity; the
+    paper's R0 = 125 um, order 3), and the ablation pressure on the ablator's face,
+    P(t, I) = calibration x P_Lindl(I) x g(t) (scenarios.ablator.AblationPressure: its defaults
+    are the calibration on the paper's 1D column, tishock.commands.ablator). The calibration and
+    A/2Z = 0.93 are a polystyrene (CH) ablator's; another ablator needs its own."""
+
+    intensity_W_cm2: float
+    R0_um: float = 125.0
+    order: float = 3.0
+    pressure: AblationPressure = AblationPressure()
+    #: the drive table's sampling (ns)
+    dt_ns: float = 0.01
+
+    def __post_init__(self):
+        if isinstance(self.pressure, dict):
+            where = "laser.pressure"
+            check_keys(where, self.pressure, [f.name for f in dataclasses.fields(AblationPressure)])
+            try:
+                object.__setattr__(self, "pressure", AblationPressure(**self.pressure))
+            except (TypeError, ValueError) as err:
+                raise ValueError(f"{where}: {err}") from None
+        for name in ("intensity_W_cm2", "R0_um", "order", "dt_ns"):
+            v = getattr(self, name)
+            if not (is_number(v) and math.isfinite(v) and v > 0):
+                _bad(f"laser.{name}", v, "a finite number > 0")
+        if not self.intensity_W_cm2 <= 1e16:
+            _bad("laser.intensity_W_cm2", self.intensity_W_cm2, "at most 1e16 W/cm^2 (the Lindl scaling's range)")
+
+    @staticmethod
+    def from_value(value) -> "Laser":
+        """A Laser from itself or from a table of its keys; errors name the key."""
+        if isinstance(value, Laser):
+            return value
+        if not isinstance(value, dict):
+            _bad("laser", value, "a table of the laser's keys (intensity_W_cm2, R0_um, order, pressure)")
+        check_keys("laser", value, [f.name for f in dataclasses.fields(Laser)])
+        if "intensity_W_cm2" not in value:
+            raise ValueError("laser: the laser drive needs intensity_W_cm2 (the spot's peak, W/cm^2)")
+        return Laser(**value)
+
+    def pressure_table_GPa(self, r_um: np.ndarray) -> tuple[np.ndarray, float]:
+        """P(t, I(r)) for each column at r_um (rows), sampled every dt_ns from 0 to the end of
+        the pulse's fall (held at zero after): (table, dt_ns)."""
+        p = self.pressure
+        t = np.arange(0.0, p.pulse_ns + p.fall_ns + 2 * self.dt_ns, self.dt_ns)
+        I = spot_intensity(np.asarray(r_um, dtype=float), self.intensity_W_cm2, self.R0_um, order=self.order)
+        return np.stack([p.pressure_GPa(t, i) for i in I]), self.dt_ns
+
+
+@dataclass(frozen=True)
 class TargetScene:
     """The validated description of a target and its drive (units in the names)."""
 
@@ -93,6 +159,7 @@ class TargetScene:
     drive: str = "velocity"
     drive_t_ns: tuple = (0.0,)  # the drive table's times (velocity, pressure); held after the last
     drive_values: tuple = (0.0,)  # km/s (velocity) or GPa (pressure) at drive_t_ns
+    laser: Laser | None = None  # the laser drive's spot and ablation pressure (drive "laser")
     rear: str = "free"
     D_um: float = 1.0
     t_end_ns: float = 10.0
@@ -105,7 +172,8 @@ class TargetScene:
     # the solver's options (tishock.simulation.SolverOptions)
     cfl: float = SolverOptions.cfl
     h_factor: float = SolverOptions.h_factor
-    integrator: str = SolverOptions.integrator
+    continuity: str | None = None  # None: the drive's (LASER_OPTIONS with a laser, else SolverOptions')
+    integrator: str | None = None  # the same
     artificial_stress: float = SolverOptions.artificial_stress
     reconstruction: str = SolverOptions.reconstruction
     shock_impedance: bool = SolverOptions.shock_impedance
@@ -116,6 +184,8 @@ class TargetScene:
         object.__setattr__(self, "layers", layers)
         for name in ("drive_t_ns", "drive_values", "output_times_ns"):
             object.__setattr__(self, name, tuple(getattr(self, name)))
+        if self.laser is not None:
+            object.__setattr__(self, "laser", Laser.from_value(self.laser))
         self._check()
         if not self.output_times_ns:
             object.__setattr__(self, "output_times_ns", (float(self.t_end_ns),))
@@ -166,7 +236,11 @@ class TargetScene:
                 _bad("drive_t_ns", list(self.drive_t_ns), "finite, increasing times with finite values")
             if self.drive == "pressure" and self.rear == "wall":
                 _bad("rear", self.rear, "'free' with a pressure drive")
-        elif not any(lay.velocity_kms != 0 for lay in self.layers):
+        if (self.drive == "laser") != (self.laser is not None):
+            _bad("laser", self.laser, "a [scene.laser] table with drive 'laser', and only then")
+        if self.drive == "laser" and self.rear == "wall":
+            _bad("rear", self.rear, "'free' with a laser drive")
+        if self.drive == "impact" and not any(lay.velocity_kms != 0 for lay in self.layers):
             _bad("layers.velocity_kms", [lay.velocity_kms for lay in self.layers],
                  "nonzero for at least one layer with drive 'impact'")
         bad_times = [t for t in self.output_times_ns if not (0 < t <= self.t_end_ns + 1e-9)
@@ -203,8 +277,13 @@ class TargetScene:
         return [0.0] + list(np.cumsum([lay.thickness_um for lay in self.layers]))
 
     def build_materials(self) -> list[Material]:
+        """The layers' materials (hydrodynamic without ``strength``; a laser drive's ablator, the
+        first layer, hydrodynamic and cavitating)."""
         mats = [lay.build_material(f"layers[{k}]") for k, lay in enumerate(self.layers)]
-        return mats if self.strength else [m.with_strength(None) for m in mats]
+        mats = mats if self.strength else [m.with_strength(None) for m in mats]
+        if self.drive == "laser":
+            mats[0] = dataclasses.replace(mats[0].with_strength(None), P_min_GPa=0.0)
+        return mats
 
     def contact_groups(self) -> list[int]:
         """Each layer's contact group: a new one after every open interface."""
@@ -212,7 +291,11 @@ class TargetScene:
                                for k, lay in enumerate(self.layers)]).astype(int))
 
     def solver_options(self) -> SolverOptions:
-        return SolverOptions(cfl=self.cfl, h_factor=self.h_factor, integrator=self.integrator,
+        """The solver's options: the scene's, and where it leaves the continuity or the integrator
+        unset, the drive's (a laser: LASER_OPTIONS, else SolverOptions' defaults)."""
+        own = {k: getattr(self, k) for k in LASER_OPTIONS if getattr(self, k) is not None}
+        chosen = {**(LASER_OPTIONS if self.drive == "laser" else {}), **own}
+        return SolverOptions(cfl=self.cfl, h_factor=self.h_factor, **chosen,
                              artificial_stress=self.artificial_stress, reconstruction=self.reconstruction,
                              shock_impedance=self.shock_impedance)
 
@@ -240,13 +323,21 @@ def _rows(dim: int, lo_y: float, n_y: int, n_x: int, D: float, mat: Material, k:
     return ParticleSet.lattice(dim, lo, counts, D, mat.rho0, mat.eos.e_ref, mat=k, drive=drive, U_kms=U_vec)
 
 
-def _drive_table(scene: TargetScene, n_columns: int, probe: tuple | None) -> PistonDrive:
+def _drive_table(scene: TargetScene, n_columns: int, probe: tuple | None,
+                 column_r_um: np.ndarray | None = None) -> PistonDrive:
     """The piston columns' table: column 0 the front piston's v(t) or P(t) (zero with an impact
     drive), every further column a rigid wall at rest; sampled at a quarter of the table's finest
     interval (linear between its points, held after the last). ``probe``: the pressure drive's
-    face particle."""
+    face particle. A laser drive: a front column at each of ``column_r_um`` (its distance from the
+    axis) with its own ablation pressure, then the rigid columns; ``probe`` holds each front
+    column's face particle."""
     if scene.drive == "impact":
         return PistonDrive.constant(0.0, n_columns=n_columns)
+    if scene.drive == "laser":
+        table, dt = scene.laser.pressure_table_GPa(column_r_um)
+        values = np.zeros((n_columns, table.shape[1]))
+        values[: len(table)] = table
+        return PistonDrive(values=values, t0_ns=0.0, dt_ns=dt, mode="pressure", probe=probe)
     t = np.asarray(scene.drive_t_ns, dtype=float)
     v = np.asarray(scene.drive_values, dtype=float)
     dt = float(np.min(np.diff(t))) / 4 if len(t) > 1 else 1.0
@@ -270,23 +361,32 @@ def setup(scene: TargetScene | None = None, **options) -> Simulation:
                                             else scene.layer_width_um(k) / D))
         blocks.append(_rows(dim, faces[k], n_y, n_x, D, mats[k], k, lay.velocity_kms))
     nx0 = 0 if dim == 1 else int(round(blocks[0].x[:, 0].max() / D + 0.5))
-    front = scene.drive in ("velocity", "pressure")
+    front = scene.drive in ("velocity", "pressure", "laser")
     wall = scene.rear == "wall"
-    columns = 1 + int(wall)
+    n_front = max(nx0, 1) if scene.drive == "laser" else 1  # the laser: a front column per particle column
+    columns = n_front + int(wall)
     rows = scene.n_piston_rows
     if front:
-        blocks.insert(0, _rows(dim, -rows * D, rows, nx0, D, mats[0], 0, 0.0, drive=0))
+        piston = _rows(dim, -rows * D, rows, nx0, D, mats[0], 0, 0.0, drive=0)
+        if n_front > 1:
+            piston.drive[:] = np.rint((piston.x[:, 0] - 0.5 * D) / D).astype(piston.drive.dtype)
+        blocks.insert(0, piston)
     if wall:
         last = len(scene.layers) - 1
         n_x = 0 if dim == 1 else int(round(blocks[-1].x[:, 0].max() / D + 0.5))
         blocks.append(_rows(dim, faces[-1], rows, n_x, D, mats[last], last, 0.0, drive=columns - 1))
     particles = ParticleSet.concat(*blocks)
-    probe = None
+    probe, column_r = None, None
+    first = np.flatnonzero((particles.drive < 0) & (particles.mat == 0))
     if scene.drive == "pressure":  # the first layer's face particle on the axis: the layer moves with it
-        first = np.flatnonzero((particles.drive < 0) & (particles.mat == 0))
         face = first[np.argmin(particles.x[first, dim - 1] + (particles.x[first, 0] if dim == 2 else 0.0))]
         probe = (int(face),)
-    drive = _drive_table(scene, columns, probe)
+    elif scene.drive == "laser":  # each column's face particle: each column moves with its own
+        face_row = first[particles.x[first, dim - 1] == particles.x[first, dim - 1].min()]
+        column_r = np.array([0.0]) if dim == 1 else np.sort(particles.x[face_row, 0])
+        face_row = face_row[np.argsort(particles.x[face_row, 0])] if dim == 2 else face_row[:1]
+        probe = tuple(int(k) for k in face_row)
+    drive = _drive_table(scene, columns, probe, column_r)
     geometry = "planar" if scene.geometry == "1d" else scene.geometry
     if geometry == "rz":
         particles = particles.as_rings()

@@ -246,13 +246,15 @@ def test_the_gas_gun_example_gives_the_window_interface_the_impedance_match(f64,
     assert "Rear free surface (free_surface.csv):\n  nothing to read yet: the rear face has not moved" in out
 
 
-def test_the_laser_style_example_warns_that_its_ablator_passes_its_limits(f64, tmp_path, tishock):
-    """40 GPa on polystyrene passes its ~25 GPa decomposition and its fit's data: the run names
-    the ablator layer for both; its books (pressure drive) close to round-off."""
+def test_the_laser_example_warns_that_its_ablator_passes_its_limits(f64, tmp_path, tishock):
+    """The laser at 1e12 W/cm^2 pushes the polystyrene with ~37 GPa, past its ~25 GPa
+    decomposition and its fit's data: the run names the ablator layer for both. Its books close
+    at the level of the Heun integrator the laser drive runs with (measured 5.1e-5 at D = 4 um
+    to 5 ns; the bound 1e-4; a midpoint pressure drive closes to round-off)."""
     summary = _run_example(tishock, tmp_path, "ps_al_lif", "--D-um", "4", "--t-end-ns", "5")
     assert summary["warnings"] and all(w.split(": ", 1)[1].startswith("ablator (polystyrene)")
                                        for w in summary["warnings"])
-    assert abs(summary["books"]["energy_error_rel"]) < 1e-12
+    assert abs(summary["books"]["energy_error_rel"]) < 1e-4
     assert {f["interface"] for f in summary["interfaces"]} == {"ablator/sample", "sample/window"}
 
 
@@ -290,3 +292,88 @@ def test_a_symmetric_impact_with_strength_gives_the_two_wave_states(f64):
                          (y_contact + 0.3 * (y_pl - y_contact), y_contact + 0.7 * (y_pl - y_contact), ex.plastic)):
         assert dg.window_mean(p.y_um, p.u_kms, lo, hi) == pytest.approx(wave.u_kms, rel=0.01)
         assert dg.window_mean(p.y_um, p.P_GPa, lo, hi) == pytest.approx(wave.P_GPa, rel=0.01)
+
+
+def _laser_target(geometry: str, D: float, **kw) -> target.TargetScene:
+    """The paper's ablator on hydrodynamic diamond as a laser target: 25 um polystyrene on 150 um
+    of diamond at 6e12 W/cm^2 (2D: out to 300 um from the spot axis, the paper's slab: planar
+    600 um wide, rz a radius of 300 um)."""
+    wide = {"1d": {}, "planar": dict(width_um=600.0), "rz": dict(width_um=300.0)}[geometry]
+    return target.TargetScene(layers=[dict(name="ablator", material="polystyrene", thickness_um=25.0),
+                                      dict(name="sample", material="diamond", thickness_um=150.0)],
+                              geometry=geometry, drive="laser", laser=dict(intensity_W_cm2=6e12), D_um=D,
+                              **{"strength": False, **wide, **kw})
+
+
+def test_the_laser_drive_reproduces_the_shipped_ablator_profile(f64):
+    """The laser drive is the ablator model that made the shipped v_P tables: on the paper's
+    ablator (1D, D = 0.1 um everywhere; the table was made with 0.1 um in the ablator, 0.2 um in
+    the diamond) the ablator-diamond interface follows the table's 6e12 W/cm^2 profile: the
+    arrival within 0.01 ns and the velocity within 1.5 % of the peak from 1.9 to 8 ns (measured:
+    0.0005 ns and 0.43 %; at D = 0.2 the peak is 3 % high). Not an independent check of the drive, which was calibrated on the 1D
+    column's 10 ns state and vanishing time: it checks that a target's laser drive is that
+    calibrated drive, with the solver options it was made with (LASER_OPTIONS)."""
+    from tishock import ablator, io
+    from tishock.scenarios.ablator import interface_pair, pair_velocity_kms
+
+    sim = target.setup(_laser_target("1d", 0.1, t_end_ns=8.0))
+    assert (sim.options.continuity, sim.options.integrator) == ("contact", "heun")
+    pair = interface_pair(sim)
+    t, v = [], []
+    for k in range(1, 401):
+        sim.run(0.02 * k)
+        t.append(sim.t_ns)
+        v.append(pair_velocity_kms(sim, pair))
+    t, v = np.array(t), np.array(v)
+    ref = ablator.interface_velocity_kms(io.load_profiles(ablator.SHIPPED_TABLE), t, 6e12)
+    assert abs(ablator.arrival_time_ns(t, v) - ablator.arrival_time_ns(t, ref)) < 0.01
+    late = t >= 1.9
+    assert np.max(np.abs(v[late] - ref[late])) < 0.015 * np.max(ref)
+
+
+@pytest.mark.parametrize("geometry", ["planar", "rz"])
+def test_the_laser_drive_pushes_each_column_with_its_spots_ablation_pressure(f64, geometry):
+    """Across the spot every piston column pushes with P(t, I(r)) of its own distance r from the
+    axis (the super-Gaussian spot, tishock.ablator.spot_intensity, and the calibrated ablation
+    pressure, scenarios.ablator.AblationPressure), and moves with the ablator's face particle of
+    its own column (its probe); the ablator cavitates and has no strength."""
+    from tishock.ablator import lindl_pressure_GPa
+    from tishock.scenarios.ablator import AblationPressure
+
+    scene = _laser_target(geometry, 5.0, t_end_ns=1.0, strength=True)
+    sim = target.setup(scene)
+    D, drive = 5.0, sim.drive
+    r = (np.arange(60) + 0.5) * D  # the 60 columns of the 300 um half slab (planar) or radius (rz)
+    t = drive.t0_ns + drive.dt_ns * np.arange(drive.values.shape[1])
+    I = 6e12 * np.exp(-(r ** 2 / (2 * 125.0 ** 2)) ** 3)
+    expected = np.stack([AblationPressure().pressure_GPa(t, i) for i in I])
+    assert drive.mode == "pressure" and drive.values.shape[0] == 60
+    assert np.allclose(drive.values, expected, rtol=1e-12, atol=0)
+    assert drive.values[0].max() == pytest.approx(0.6 * lindl_pressure_GPa(6e12), rel=1e-6)
+    f = sim.fields()
+    probes = np.asarray(drive.probe)
+    assert np.allclose(f["x"][probes, 0], r) and np.all(f["mat"][probes] == 0) and np.all(f["drive"][probes] < 0)
+    assert np.allclose(f["x"][probes, 1], 0.5 * D)  # the ablator's face row
+    piston = f["drive"] >= 0
+    assert np.array_equal(f["drive"][piston], np.rint(f["x"][piston, 0] / D - 0.5).astype(int))
+    ablator_material = sim.materials[0]
+    assert ablator_material.P_min_GPa == 0.0 and not ablator_material.has_strength
+    assert sim.materials[1].has_strength  # the sample keeps its own
+
+
+@pytest.mark.parametrize("change, message", [
+    (dict(drive="laser"), "laser=None is not allowed; it must be a [scene.laser] table with drive 'laser'"),
+    (dict(laser=dict(intensity_W_cm2=1e12)), "with drive 'laser', and only then"),
+    (dict(drive="laser", laser=dict(R0_um=100.0)), "laser: the laser drive needs intensity_W_cm2"),
+    (dict(drive="laser", laser=dict(intensity_W_cm2=-1.0)), "laser.intensity_W_cm2=-1.0 is not allowed"),
+    (dict(drive="laser", laser=dict(intensity_W_cm2=1e12, spot="round")), "unknown key 'spot'"),
+    (dict(drive="laser", laser=dict(intensity_W_cm2=1e12, pressure=dict(calibration=0.0))),
+     "laser.pressure: AblationPressure.calibration=0.0 is not allowed"),
+    (dict(drive="laser", laser=dict(intensity_W_cm2=1e12, pressure=dict(gain=2.0))), "unknown key 'gain'"),
+    (dict(drive="laser", laser=dict(intensity_W_cm2=1e12), rear="wall"), "rear='wall' is not allowed"),
+])
+def test_a_bad_laser_drive_is_refused_by_name(change, message):
+    base = dict(layers=[dict(material="polystyrene", thickness_um=25), dict(material=AL, thickness_um=10)], D_um=1.0)
+    with pytest.raises(ValueError) as err:
+        target.TargetScene(**{**base, **change})
+    assert message in str(err.value)

@@ -260,14 +260,15 @@ def interface_velocity_kms(table: ProfileTable, t_ns, I_W_cm2, method: str = "ar
 # ------------------------------------------------------------------------------ spot and drive
 
 
-def spot_intensity(x_um, I0, R0_um: float = 125.0, x_centre_um: float = 0.0):
-    """Super-Gaussian spot I(x) = I0 exp(-((x - x_c)^2 / (2 R0^2))^3), I0 in W/cm^2.
+def spot_intensity(x_um, I0, R0_um: float = 125.0, x_centre_um: float = 0.0, order: float = 3.0):
+    """Super-Gaussian spot I(x) = I0 exp(-((x - x_c)^2 / (2 R0^2))^order), I0 in W/cm^2.
 
     PHYSICS.md section 4 (the paper's eq. intensity-profile prints the minus sign inside the cube,
-    the same function). R0 = 125 um is the paper's value.
+    the same function). R0 = 125 um and order 3 are the paper's values (order 1: a Gaussian of
+    standard deviation R0); the FWHM is 2 R0 sqrt(2) (ln 2)^(1/(2 order)), 333 um for the paper's.
     """
     r2 = (np.asarray(x_um, dtype=float) - x_centre_um) ** 2 / (2.0 * R0_um ** 2)
-    return I0 * np.exp(-r2 ** 3)
+    return I0 * np.exp(-r2 ** order)
 
 
 def piston_velocity_map(table: ProfileTable, x_um, t_ns, I0, method: str = "arrival",

@@ -225,7 +225,7 @@ NUMBER_RANGES = {
     "rho0": (0.0, 25.0), "c0_kms": (0.0, 20.0), "s": (0.0, 4.0), "gamma0": (0.0, 4.0),
     "up_max_kms": (0.0, 30.0), "G_GPa": (0.0, 2000.0), "poisson": (-1.0, 0.5), "Y_GPa": (0.0, 200.0),
     "Y_max_GPa": (0.0, 200.0), "H_GPa": (0.0, 1000.0), "spall_GPa": (0.0, 100.0), "P_max_GPa": (0.0, 1e4),
-    "window_factor": (1.0, 3.0),
+    "window_factor": (1.0, 3.0), "P_min_GPa": (-100.0, 0.0),
 }
 REQUIRED_KEYS = ("rho0", "c0_kms", "s", "gamma0", "up_max_kms", "Y_GPa")
 TEXT_KEYS = ("name", "P_max_note", "source", "sources")
@@ -260,7 +260,7 @@ def material_from_entry(d: dict, where: str) -> Material:
                             H_GPa=float(d.get("H_GPa", 0.0)), Y_max_GPa=d.get("Y_max_GPa"))
     name = d.get("name", where)
     summary = d.get("source") or "; ".join(f"{k}: {v}" for k, v in sources.items()) or "user material"
-    return Material(name, eos, strength, source=summary, spall_GPa=d.get("spall_GPa"),
+    return Material(name, eos, strength, source=summary, spall_GPa=d.get("spall_GPa"), P_min_GPa=d.get("P_min_GPa"),
                     up_max_kms=float(d["up_max_kms"]), P_max_GPa=d.get("P_max_GPa"),
                     P_max_note=d.get("P_max_note", ""), window_factor=d.get("window_factor"),
                     sources=tuple((k, str(v)) for k, v in sources.items()))

@@ -566,6 +566,8 @@ def impedance_match_kms(sim) -> list[float | None]:
     scene = sim.scene.options
     n = len(scene.layers) - 1
     moving = [lay.velocity_kms for lay in scene.layers]
+    if scene.drive == "laser":  # a pressure pulse that rises, declines and falls: no steady match
+        return [None] * n
     if scene.drive == "impact":
         ok, value = moving[0] > 0 and not any(moving[1:]), moving[0]
     else:
