@@ -36,21 +36,21 @@ def test_precursor_state_is_its_plateau_not_the_release_behind_it():
     assert abs(el.y_um - 100.0) < D
     assert el.u_kms == U_HEL
     assert abs(el.P_GPa - 31.0 * U_HEL) < 1e-12
-    # the plateau reaches back to where the release has fallen 2 % below the top: y = 87.7 um
-    assert 11.5 < el.plateau_um < 13.0
+    # the plateau reaches back to where the release has fallen 2 % below the top (y = 87.7 um)
+    # and on to the top of the front's rise (99.75 um)
+    assert 11.5 < el.plateau_um < 12.5
 
 
 def test_a_release_at_the_front_leaves_no_plateau_and_the_report_says_so():
     """The release has caught the front: u falls 0.1 km/s per um right behind its rise. The
-    plateau is shorter than 5 D, the state is the front's top (2-6 D behind the front), and the
-    report says that it is not a plateau state."""
+    plateau is shorter than 5 D, the state is the front's top (within 2 % of its velocity), and
+    the report says that it is not a plateau state."""
     y = np.arange(0.0, 120.0, D / 2)
     behind = np.clip(U_HEL - 0.1 * (100.0 - D - y), 0.0, None)
     el, pl = dg.wave_structure(_profile(_front(y, 100.0, behind), y), U_HEL, D)
     assert pl is None
     assert el.plateau_um < 5 * D
-    top = behind[(y >= 100.0 - 6 * D) & (y <= 100.0 - 2 * D)]
-    assert top.min() <= el.u_kms <= top.max()
+    assert abs(el.u_kms - U_HEL) <= 0.02 * U_HEL
     summary = {"D_um": D, "waves": [{"t_ns": 12.0, "elastic": el.as_dict(), "plastic": None}]}
     (line,) = plateau_lines(summary)
     assert "no precursor plateau" in line and "12 ns" in line

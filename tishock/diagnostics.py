@@ -147,23 +147,38 @@ REMNANT_RHO_FRACTION = 5e-3
 PLATEAU_TOLERANCE = 0.02
 
 
-def precursor_plateau(y_um: np.ndarray, u_kms: np.ndarray, lo_um: float, y_front_um: float, D_um: float) -> float:
-    """Where the plateau behind an elastic front at y_front_um begins (um, at least lo_um): the
-    front's top u_top is the median velocity 2-6 D behind the front (past its rise); the plateau
-    reaches back from there over the contiguous points with |u - u_top| <= PLATEAU_TOLERANCE u_top.
-    Where a release has reached the precursor, the plateau is short or empty (its start then lies
-    at or near the top, 2 D behind the front)."""
-    top = (y_um >= y_front_um - 6 * D_um) & (y_um <= y_front_um - 2 * D_um) & (y_um >= lo_um)
-    start = max(lo_um, y_front_um - 2 * D_um)
-    if not np.any(top):
-        return start
-    u_top = float(np.median(u_kms[top]))
-    behind = np.flatnonzero((y_um >= lo_um) & (y_um <= y_front_um - 2 * D_um))[::-1]  # from the front back
-    for k in behind:
-        if abs(u_kms[k] - u_top) > PLATEAU_TOLERANCE * abs(u_top):
+def precursor_plateau(y_um: np.ndarray, u_kms: np.ndarray, lo_um: float, y_front_um: float,
+                      D_um: float) -> tuple[float, float]:
+    """(start, end) in um of the plateau behind an elastic front at y_front_um, no farther back
+    than lo_um. Its end is the front's top: walking back from the front, the first point beyond
+    which the velocity rises by no more than PLATEAU_TOLERANCE within the next 5 D (the front's
+    rise has ended; a 5-point running median keeps one point of noise from being taken for it).
+    The plateau reaches back from there over the contiguous points whose velocity lies within
+    PLATEAU_TOLERANCE of the top's. Where a release has reached the precursor, it is short: the
+    front's top alone."""
+    idx = np.flatnonzero((y_um >= lo_um) & (y_um <= y_front_um))
+    if len(idx) < 3:
+        return lo_um, y_front_um
+    y, u = y_um[idx], _running_median(u_kms[idx], 5)
+    top = len(idx) - 1
+    while top > 0:
+        back = (y >= y[top] - 5 * D_um) & (y < y[top])
+        if np.max(u[back], initial=-np.inf) <= (1.0 + PLATEAU_TOLERANCE) * u[top]:
             break
-        start = float(y_um[k])
-    return start
+        top -= 1
+    start = top
+    while start > 0 and abs(u[start - 1] - u[top]) <= PLATEAU_TOLERANCE * abs(u[top]):
+        start -= 1
+    return float(y[start]), float(y[top])
+
+
+def _running_median(v: np.ndarray, width: int) -> np.ndarray:
+    """The median of each point's window of ``width`` points (odd), the ends padded with the
+    end values."""
+    half = width // 2
+    padded = np.concatenate([np.full(half, v[0]), v, np.full(half, v[-1])])
+    return np.median(np.lib.stride_tricks.sliding_window_view(padded, width), axis=1)
+
 
 def wave_structure(prof: Profile, u_hel_kms: float, D_um: float, min_split_um: float | None = None,
                    min_plastic_kms: float | None = None,
@@ -185,9 +200,9 @@ def wave_structure(prof: Profile, u_hel_kms: float, D_um: float, min_split_um: f
     is not one). Two waves exist when the precursor
     plateau is at least min_split_um long (default 5 D); a single
     wave that has not split is reported as the plastic one (as the paper's Table 1 does at 3 ns).
-    States: the median over the middle of the precursor plateau (from the plastic front, or where
-    no plastic wave is left, the part of the material behind the front from the last point
-    compressed past the HEL on whose velocity stays at the front's top, :func:`precursor_plateau`);
+    States: the median over the middle of the precursor plateau (from the plastic front to the
+    elastic one, or where no plastic wave is left, the material behind the front, back to the last
+    point compressed past the HEL, whose velocity stays at the front's top: :func:`precursor_plateau`);
     the plastic state around the velocity peak (3 D either side). The precursor's ``plateau_um``
     says how long the plateau is: shorter than min_split_um, there is none (a release has
     reached the front) and its state is the front's top, not a plateau state.
@@ -231,13 +246,13 @@ def wave_structure(prof: Profile, u_hel_kms: float, D_um: float, min_split_um: f
             past |= prof.rho_gcc > rho_hel_gcc * (1.0 + REMNANT_RHO_FRACTION)
         above = np.flatnonzero(past & (y < y_e))
         lo = float(y[above[-1]]) if len(above) else float(y[np.flatnonzero(u > 0.5 * u_el)[0]])
-        lo = precursor_plateau(y, u, lo, y_e, D_um)
-    gap = y_e - lo
+    hi = y_e
+    if plastic is None:
+        lo, hi = precursor_plateau(y, u, lo, y_e, D_um)
+    gap = hi - lo
     mid = (y >= lo + 0.3 * gap) & (y <= lo + 0.7 * gap)
-    if plastic is None and gap < min_split:  # no plateau: the front's top
-        mid = (y >= y_e - 6 * D_um) & (y <= y_e - 2 * D_um)
-    if not np.any(mid):
-        mid = (y >= lo) & (y <= y_e)
+    if not np.any(mid) or (plastic is None and gap < min_split):  # no plateau: the front's top
+        mid = (y >= lo) & (y <= hi)
     elastic = WaveState(y_e, *_state_at(prof, mid), plateau_um=gap)
     if plastic is not None and plastic.rho_gcc <= elastic.rho_gcc:
         plastic = None  # faster but not denser than the precursor: a free-surface reflection, not a plastic wave
