@@ -227,7 +227,8 @@ def test_the_gas_gun_example_gives_the_window_interface_the_impedance_match(f64,
     reaches the hydrodynamic impedance match of aluminium at 0.6 km/s against LiF, 0.612 km/s,
     within 1.5 % (aluminium's 0.29 GPa strength shifts it; measured -0.1 %), before the release from
     the flyer's back arrives, and the velocity a VISAR reads through the LiF is LiF's window factor
-    times it; the books of the impact close to round-off. `tishock report` shows the interface
+    times it; the books of the impact close to round-off, and so does the sum of the per-layer
+    books at every sample time (layers.csv), while the flyer hands its energy on. `tishock report` shows the interface
     against the match and says that the rear face has nothing to read yet."""
     from tishock import materials
 
@@ -241,6 +242,18 @@ def test_the_gas_gun_example_gives_the_window_interface_the_impedance_match(f64,
     assert abs(summary["books"]["energy_error_rel"]) < 1e-12
     assert [lay["name"] for lay in summary["layers"] if lay["sample"]] == ["sample"]
     assert window["u_match_kms"] == pytest.approx(u_match, rel=1e-6)  # the summary's own chain of matches
+    # the per-layer books at every sample time (layers.csv): their sum keeps the impact's energy
+    # (to the file's 12 digits), the flyer hands its kinetic energy on, and the last row is the
+    # summary's end
+    books = np.genfromtxt(tmp_path / "gasgun_al_lif" / "layers.csv", delimiter=",", names=True)
+    total = sum(books[f"{q}_{n}"] for n in ("flyer", "sample", "window") for q in ("kinetic", "internal"))
+    layers = {lay["name"]: lay for lay in summary["layers"]}
+    assert len(books) == round(18 / 0.05)
+    assert np.max(np.abs(total - total[0])) < 1e-10 * total[0]
+    assert books["kinetic_flyer"][-1] < 0.05 * books["kinetic_flyer"][0]
+    assert books["kinetic_window"][-1] > 0 and books["u_mean_kms_window"][0] == 0
+    assert books["kinetic_sample"][-1] == pytest.approx(layers["sample"]["kinetic_end"], rel=1e-8)
+    assert books["P_max_GPa_window"][-1] == pytest.approx(layers["window"]["P_max_end_GPa"], rel=1e-8)
     code, out, _ = tishock("report", tmp_path / "gasgun_al_lif")
     assert code == 0 and f"peak {window['u_peak_kms']:.4g} km/s (match {u_match:.4g} km/s)" in out
     assert "Rear free surface (free_surface.csv):\n  nothing to read yet: the rear face has not moved" in out

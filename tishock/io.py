@@ -12,6 +12,8 @@ Run folder (DESIGN.md, output contract)::
     RUN/fronts.csv              t_ns,y_elastic_um,y_plastic_um (empty: no such front then)
     RUN/gauges.csv              t_ns,kind,y0_um,u_kms,rho_gcc,P_GPa,sigma_yy_GPa
     RUN/free_surface.csv        t_ns,u_fs_kms: the rear free surface's velocity at every step
+    RUN/interfaces.csv          a layered target: t_ns, each interface's velocity at every step
+    RUN/layers.csv              a layered target: t_ns, each layer's books at every sample time
     RUN/summary.json            wave states and speeds, books (tishock.run.summarize)
     RUN/manifest.json           version, arch, precision, threads, particles, steps, speed, memory
     RUN/scene.toml              the resolved scene ([scene] table), from which it is set up again
@@ -590,12 +592,23 @@ def read_free_surface(path) -> dict[str, np.ndarray]:
     return {c: np.array([_float(r[c]) for r in rows]) for c in FREE_SURFACE_COLUMNS}
 
 
+def _write_table(path, columns, table: np.ndarray, digits: int = 9) -> Path:
+    head = ",".join(columns) + "\n"
+    body = "".join(",".join(f"{v:.{digits}g}" for v in row) + "\n" for row in table)
+    return atomic_write_bytes(path, (head + body).encode())
+
+
 def write_interfaces(path, names, table: np.ndarray) -> Path:
     """interfaces.csv: t_ns, then each interface's velocity (km/s; column "u_<before>/<after>_kms")
     at every step."""
-    head = ",".join(["t_ns"] + [f"u_{n}_kms" for n in names]) + "\n"
-    body = "".join(",".join(f"{v:.9g}" for v in row) + "\n" for row in table)
-    return atomic_write_bytes(path, (head + body).encode())
+    return _write_table(path, ["t_ns"] + [f"u_{n}_kms" for n in names], table)
+
+
+def write_layers(path, names, quantities, table: np.ndarray) -> Path:
+    """layers.csv: t_ns, then for each layer each quantity (column "<quantity>_<layer>": the
+    per-layer books, tishock.run.layer_books) at every sample time, to 12 digits (books of a
+    conserving run sum to their start to ~1e-11)."""
+    return _write_table(path, ["t_ns"] + [f"{q}_{n}" for n in names for q in quantities], table, digits=12)
 
 
 def read_json(path) -> dict:

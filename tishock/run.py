@@ -99,6 +99,39 @@ class Interfaces:
         return np.column_stack([t] + [np.array([r[1] for r in f.rows], dtype=np.float64) for f in self.faces])
 
 
+#: the per-layer books' quantities (layers.csv and layers_summary), per layer
+LAYER_BOOKS = ("u_mean_kms", "kinetic", "internal", "P_max_GPa")
+
+
+def layer_books(fields: dict, n_layers: int, axis: int) -> np.ndarray:
+    """(n_layers, 4): each layer's (material k's free particles') mass-weighted axial velocity,
+    kinetic energy sum m U^2/2 and internal energy sum m e (particle mass units x MJ/kg) and
+    highest pressure (GPa): the per-layer books (LAYER_BOOKS)."""
+    out = np.zeros((n_layers, len(LAYER_BOOKS)))
+    for k in range(n_layers):
+        mine = (fields["mat"] == k) & (fields["drive"] < 0)
+        m = fields["mass"][mine]
+        out[k] = (np.sum(m * fields["U"][mine, axis]) / np.sum(m), np.sum(0.5 * m * np.sum(fields["U"][mine] ** 2, axis=1)),
+                  np.sum(m * fields["e"][mine]), np.max(fields["P"][mine]))
+    return out
+
+
+class LayerHistory:
+    """The per-layer books of a layered target at every sample time (layer_books): what each
+    layer holds of the energy as the waves cross it (layers.csv)."""
+
+    def __init__(self, sim):
+        self.names = list(sim.scene.layers)
+        self.axis = sim.dim - 1
+        self.rows: list[np.ndarray] = []  # (t_ns, then each layer's LAYER_BOOKS)
+
+    def record(self, t_ns: float, fields: dict) -> None:
+        self.rows.append(np.concatenate([[t_ns], layer_books(fields, len(self.names), self.axis).ravel()]))
+
+    def table(self) -> np.ndarray:
+        return np.array(self.rows, dtype=np.float64).reshape(-1, 1 + len(LAYER_BOOKS) * len(self.names))
+
+
 class RangeWatch:
     """Warns, once per material and limit, when a material's pressure passes a limit of its
     parameters (:meth:`tishock.materials.Material.limits`: the end of its Us-up fit's data, a
@@ -294,6 +327,7 @@ class SceneRun:
         self.free_surface = (FaceVelocity(sim, self.scene.rear_face_um, rear_layer)
                              if self.scene.rear_face_um is not None else None)
         self.interfaces = Interfaces(sim) if len(self.scene.layers) > 1 else None
+        self.layer_history = LayerHistory(sim) if self.scene.layers else None
         self.range_watch = RangeWatch(sim, log)
         self.failed_rows: list[tuple[float, float]] = []  # (t_ns, failed particles) at every sample, with spall
         self.xt: list[np.ndarray] = []  # 1D: u(y) at every sample, for the x-t diagram
@@ -315,6 +349,8 @@ class SceneRun:
         if self.interfaces is not None:
             for k, face in enumerate(self.interfaces.faces):
                 data[f"interface_rows_{k}"] = np.array(face.rows, dtype=np.float64).reshape(-1, 2)
+        if self.layer_history is not None:
+            data["layer_rows"] = self.layer_history.table()
         data["failed_rows"] = np.array(self.failed_rows, dtype=np.float64).reshape(-1, 2)
         data.update(self.range_watch.checkpoint())
         data["books0_energy"] = np.float64(self.books0["energy"])
@@ -344,6 +380,8 @@ class SceneRun:
             if self.interfaces is not None:
                 for k, face in enumerate(self.interfaces.faces):
                     face.rows = [tuple(r) for r in ck[f"interface_rows_{k}"]]
+            if self.layer_history is not None and "layer_rows" in ck.files:
+                self.layer_history.rows = list(ck["layer_rows"])
             if "failed_rows" in ck.files:
                 self.failed_rows = [tuple(r) for r in ck["failed_rows"]]
             if "range_seen" in ck.files:
@@ -383,6 +421,8 @@ class SceneRun:
                 prof = axis_profile(sim, fields)
                 self.gauges.record(sim.t_ns, prof, fields)
                 self.range_watch.check(sim.t_ns, fields)
+                if self.layer_history is not None:
+                    self.layer_history.record(sim.t_ns, fields)
                 if "failed" in fields:
                     self.failed_rows.append((sim.t_ns, float(np.count_nonzero(fields["failed"]))))
                 if sim.dim == 1:
@@ -431,6 +471,9 @@ class SceneRun:
         if self.interfaces is not None:
             paths.append(self.out / "interfaces.csv")
             io.write_interfaces(paths[-1], self.interfaces.names, self.interfaces.table())
+        if self.layer_history is not None:
+            paths.append(self.out / "layers.csv")
+            io.write_layers(paths[-1], self.layer_history.names, LAYER_BOOKS, self.layer_history.table())
         return paths
 
     def finish(self, render: bool) -> dict:
@@ -583,19 +626,14 @@ def layers_summary(sim) -> list[dict]:
     kinetic and internal energy (sum m U^2/2, sum m e: the per-layer books, in the particle mass
     units times MJ/kg) and its highest pressure."""
     scene = sim.scene.options
-    f = sim.fields()
-    axis = sim.dim - 1
+    books = layer_books(sim.fields(), len(sim.scene.layers), sim.dim - 1)
     out = []
     for k, (name, lay) in enumerate(zip(sim.scene.layers, scene.layers)):
-        mine = (f["mat"] == k) & (f["drive"] < 0)
-        m = f["mass"][mine]
+        u, kinetic, internal, P_max = (float(v) for v in books[k])
         out.append({"name": name, "material": sim.materials[k].name, "thickness_um": float(lay.thickness_um),
                     "velocity_kms": float(lay.velocity_kms), "interface_before": lay.interface if k else None,
-                    "sample": k == sim.scene.sample_material,
-                    "u_mean_end_kms": float(np.sum(m * f["U"][mine, axis]) / np.sum(m)),
-                    "kinetic_end": float(np.sum(0.5 * m * np.sum(f["U"][mine] ** 2, axis=1))),
-                    "internal_end": float(np.sum(m * f["e"][mine])),
-                    "P_max_end_GPa": float(np.max(f["P"][mine]))})
+                    "sample": k == sim.scene.sample_material, "u_mean_end_kms": u, "kinetic_end": kinetic,
+                    "internal_end": internal, "P_max_end_GPa": P_max})
     return out
 
 
