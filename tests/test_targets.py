@@ -390,3 +390,23 @@ def test_a_bad_laser_drive_is_refused_by_name(change, message):
     with pytest.raises(ValueError) as err:
         target.TargetScene(**{**base, **change})
     assert message in str(err.value)
+
+
+def test_the_wave_table_drops_fronts_that_have_left_the_sample_layer(f64, tmp_path, tishock):
+    """A 1 km/s piston shock (hydrodynamic, Us = 6.7 km/s) crosses a 10 um aluminium sample into
+    a LiF window by 1.5 ns: at 1 ns the wave table has the shock inside the sample at the
+    Hugoniot state; at 3 ns it has no front in the sample (it would otherwise read one at the
+    interface, across the two materials), and the report says that there is none."""
+    scene = tmp_path / "al_lif.toml"
+    scene.write_text('[scene]\ngeometry = "1d"\ndrive = "velocity"\ndrive_values = [1.0]\nD_um = 0.25\n'
+                     't_end_ns = 3.0\noutput_times_ns = [1.0, 3.0]\nstrength = false\nsample = "sample"\n'
+                     '[[scene.layers]]\nname = "sample"\nmaterial = "aluminium"\nthickness_um = 10.0\n'
+                     '[[scene.layers]]\nname = "window"\nmaterial = "lif"\nthickness_um = 40.0\n')
+    code, _, err = tishock("run", "target", scene, "--out", tmp_path / "run", "--no-render")
+    assert code == 0, err
+    waves = {w["t_ns"]: w for w in json.loads((tmp_path / "run" / "summary.json").read_text())["waves"]}
+    shock = waves[1.0]["plastic"]
+    assert shock is not None and 0.0 < shock["y_um"] < 10.0 and shock["u_kms"] == pytest.approx(1.0, rel=0.01)
+    assert waves[3.0]["plastic"] is None and waves[3.0]["elastic"] is None
+    code, out, _ = tishock("report", tmp_path / "run")
+    assert code == 0 and "t =   3.0 ns: no front in the sample: the waves have left it" in out

@@ -161,12 +161,16 @@ def format_target_report(summary: dict) -> str:
                      + (" (the sample: the wave table below)" if lay["sample"] else "")
                      + f"; at the end {lay['u_mean_end_kms']:+.3f} km/s, P max {lay['P_max_end_GPa']:.3g} GPa")
     lines += ["", f"Waves in the sample ({summary['material']}):"]
+    seen = False
     for w in summary["waves"]:
         for wave in ("elastic", "plastic"):
             st = w[wave]
             text = "-" if st is None else (f"y {st['y_um']:.1f} um, u {st['u_kms']:.3f} km/s, rho {st['rho_gcc']:.3f}, "
                                            f"P {st['P_GPa']:.3g} GPa, V {g(st['V_kms'], '{:.2f}')} km/s")
             lines.append(f"  t = {w['t_ns']:5.1f} ns {wave:>8}: {text}")
+        if seen and w["elastic"] is None and w["plastic"] is None:
+            lines.append(f"  t = {w['t_ns']:5.1f} ns: no front in the sample: the waves have left it")
+        seen = seen or w["elastic"] is not None or w["plastic"] is not None
     lines += plateau_lines(summary)
     if summary.get("note"):
         lines.append(f"  {summary['note']}")

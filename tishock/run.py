@@ -248,6 +248,9 @@ class Interrupted(RuntimeError):
 
 
 CHECKPOINT = Path("checkpoints") / "latest.npz"
+#: a target's wave table drops a front this many particle sizes from its sample layer's rear
+#: (SceneRun._within_sample): the front has reached the next layer
+LEFT_LAYER_D = 2.0
 _PROFILE_FIELDS = ("y_um", "u_kms", "rho_gcc", "P_GPa", "e_MJkg", "sigma_yy_GPa")
 _WAVE_FIELDS = ("y_um", "u_kms", "rho_gcc", "P_GPa", "sigma_yy_GPa", "plateau_um")
 
@@ -395,6 +398,17 @@ class SceneRun:
                 prof = dg.Profile(**{n: ck[f"prof_{key}_{n}"] for n in _PROFILE_FIELDS})
                 self.states[key] = (_wave_from(ck[f"wave_{key}_elastic"]), _wave_from(ck[f"wave_{key}_plastic"]), prof)
 
+    def _within_sample(self, el, pl, prof: dg.Profile):
+        """The fronts the wave table keeps: in a target whose sample layer has a layer behind it,
+        a front within LEFT_LAYER_D particle sizes of the sample's rear (the profile's far end)
+        has reached the next layer and is no longer the sample's (its state would be read at the
+        interface, across the two materials); elsewhere both as found."""
+        layers = self.scene.layers
+        if not layers or self.scene.sample_material >= len(layers) - 1 or len(prof.y_um) == 0:
+            return el, pl
+        rear = float(prof.y_um[-1]) - LEFT_LAYER_D * self.scene.D_um
+        return (None if el is None or el.y_um >= rear else el), (None if pl is None or pl.y_um >= rear else pl)
+
     # ---- the loop ----
     def _on_signal(self, signum, frame):
         self._stop = signum
@@ -427,7 +441,8 @@ class SceneRun:
                     self.failed_rows.append((sim.t_ns, float(np.count_nonzero(fields["failed"]))))
                 if sim.dim == 1:
                     self.xt.append(np.interp(self.xt_grid, prof.y_um, prof.u_kms))
-                el, pl = dg.wave_structure(prof, self.u_hel, scene.D_um, rho_hel_gcc=self.rho_hel)
+                el, pl = self._within_sample(*dg.wave_structure(prof, self.u_hel, scene.D_um, rho_hel_gcc=self.rho_hel),
+                                             prof)
                 self.rows.append((sim.t_ns, el.y_um if el else math.nan, pl.y_um if pl else math.nan))
                 key = round(float(t), 6)
                 if key in self.outputs:
