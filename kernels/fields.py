@@ -12,7 +12,20 @@ declared in a :class:`FieldSet`, laid out once by :meth:`FieldSet.finalize`, and
 Each Taichi start is a generation (:func:`generation`): a set of an earlier one went with it.
 The sets alive are counted (:func:`live_sets`), so that the solver pool can tell when nothing but
 its own solvers holds fields and Taichi may be restarted (tishock.kernels.pool).
+
+Host copies. A set copies host arrays into its fields and back (:meth:`FieldSet.write`,
+:meth:`FieldSet.read`) through two kernels per shape of its fields, each taking every field of that
+shape (the ones asked for chosen by a value), the arrays packed side by side. Taichi's own
+``from_numpy`` / ``to_numpy`` compile a kernel per field and direction, and a scalar's
+``f[None] = v`` one per field component: a solver's set-up compiled ~70 of them, about half the
+time its first step took from an empty kernel cache (docs/speed.md). A per-step scalar read stays
+``f[None]``: its host accessor is the cheapest call once compiled (~10 us against ~100 us for a
+kernel launch that takes arrays).
 """
+
+import math
+
+import numpy as np
 
 import weakref
 
@@ -46,14 +59,29 @@ def _settle():
     pass
 
 
+def _element_shape(f) -> tuple[int, ...]:
+    """The shape of one element of field f: () for a scalar field, (n,) for a vector, (n, m) for a matrix."""
+    if not hasattr(f, "n"):
+        return ()
+    return (f.n,) if f.ndim == 1 else (f.n, f.m)
+
+
+@ti.data_oriented
 class FieldSet:
     """Declare fields (:meth:`field`), then :meth:`finalize` them into one tree; values can be
-    written only after that. The tree is freed by :meth:`destroy` or when the set is collected."""
+    written (:meth:`write`) and read back (:meth:`read`) only after that. The tree is freed by
+    :meth:`destroy` or when the set is collected."""
 
     def __init__(self):
         self._builder = ti.FieldsBuilder()
         self._tree = None
         self.generation = _generation
+        self._declared = []  # (field, shape) in the order declared
+
+    def _declare(self, f, shape: tuple[int, ...]) -> None:
+        if f.dtype not in (ti.f64, ti.f32, ti.i32):
+            raise TypeError(f"a FieldSet holds f64, f32 and i32 fields, not {f.dtype}")
+        self._declared.append((f, shape))
 
     def field(self, dtype, shape=()):
         """A field of ``dtype`` (a Taichi scalar type, or a vector or matrix type such as
@@ -61,10 +89,12 @@ class FieldSet:
         self._check_open()
         f = dtype.field() if hasattr(dtype, "field") else ti.field(dtype)
         shape = (shape,) if isinstance(shape, int) else tuple(shape)
+        shape = tuple(int(k) for k in shape)
         if shape:
-            self._builder.dense(ti.axes(*range(len(shape))), tuple(int(k) for k in shape)).place(f)
+            self._builder.dense(ti.axes(*range(len(shape))), shape).place(f)
         else:
             self._builder.place(f)
+        self._declare(f, shape)
         return f
 
     def interleave(self, n: int, fields) -> None:
@@ -72,17 +102,156 @@ class FieldSet:
         interleaved (an array of structs: element i of each field side by side)."""
         self._check_open()
         self._builder.dense(ti.i, int(n)).place(*fields)
+        for f in fields:
+            self._declare(f, (int(n),))
 
     def _check_open(self) -> None:
         if self._tree is not None:
             raise RuntimeError("a FieldSet takes no new fields once finalized")
 
     def finalize(self) -> None:
+        shapes = list(dict.fromkeys(shape for _, shape in self._declared))
+        #: the fields by shape (the groups :meth:`write` and :meth:`read` copy with one kernel each)
+        self._groups = tuple(tuple(f for f, s in self._declared if s == shape) for shape in shapes)
+        self._shapes = tuple(shapes)
+        self._slot = {id(f): (shapes.index(s), self._groups[shapes.index(s)].index(f)) for f, s in self._declared}
         self._tree = self._builder.finalize()
         _live.add(self)
         # a kernel launch runs Taichi's checks of the fields made since the last one and forgets
         # them: a set collected before any kernel ran would otherwise leave freed fields there
         _settle()
+
+    # ---- host copies ------------------------------------------------------------------------
+    def _lead(self, g: int, n: int | None) -> tuple[int, ...]:
+        """The shape of group g's fields, or with n, of their first n entries along the first axis."""
+        shape = self._shapes[g]
+        if n is None or not shape:
+            return shape
+        if not 0 <= int(n) <= shape[0]:
+            raise ValueError(f"n={n!r} entries do not fit fields of shape {shape}")
+        return (int(n),) + shape[1:]
+
+    def _layout(self, fields, n: int | None):
+        """For each shape among these fields: (group, its copied shape, the first column of each of
+        its fields in the packed arrays (-1: not copied), the packed arrays, real and integer)."""
+        groups: dict[int, list] = {}
+        for f in fields:
+            if id(f) not in self._slot:
+                raise ValueError("a field that is not in this FieldSet")
+            groups.setdefault(self._slot[id(f)][0], []).append(f)
+        for g, members in groups.items():
+            lead = self._lead(g, n)
+            cols = np.full(len(self._groups[g]), -1, dtype=np.int32)
+            width = [0, 0]
+            for f in members:
+                kind = int(f.dtype == ti.i32)
+                cols[self._slot[id(f)][1]] = width[kind]
+                width[kind] += math.prod(_element_shape(f))
+            rows = math.prod(lead)
+            packed = [np.zeros((rows, max(w, 1)), dtype=t) for w, t in zip(width, (np.float64, np.int32))]
+            yield g, lead, cols, packed
+
+    def _columns_of(self, f, cols, packed, rows: int):
+        """The view of f's columns in the packed arrays, one row per element."""
+        first = int(cols[self._slot[id(f)][1]])
+        return packed[int(f.dtype == ti.i32)][:rows, first: first + math.prod(_element_shape(f))]
+
+    def write(self, values: dict, n: int | None = None) -> None:
+        """Copy host arrays into fields of this set: ``values`` maps a field to an array of its
+        shape and element shape (cast to its dtype), or with n, of its first n entries along the
+        first axis (the others keep their values). One kernel launch per shape."""
+        self._check_final()
+        for g, lead, cols, packed in self._layout(values, n):
+            rows = math.prod(lead)
+            for f in values:
+                if self._slot[id(f)][0] == g:
+                    a = np.asarray(values[f])
+                    if a.shape != lead + _element_shape(f):
+                        raise ValueError(f"an array of shape {a.shape} for {lead} elements of shape "
+                                         f"{_element_shape(f)}")
+                    self._columns_of(f, cols, packed, rows)[:] = a.reshape(rows, -1)
+            self._put(g, rows, cols, packed[0], packed[1])
+
+    def read(self, *fields, n: int | None = None) -> list[np.ndarray]:
+        """Host copies of these fields of this set (in their dtype: f32 as f32), or of their first
+        n entries along the first axis. One kernel launch per shape."""
+        self._check_final()
+        out = {}
+        for g, lead, cols, packed in self._layout(fields, n):
+            rows = math.prod(lead)
+            self._get(g, rows, cols, packed[0], packed[1])
+            for f in fields:
+                if self._slot[id(f)][0] == g:
+                    a = self._columns_of(f, cols, packed, rows).reshape(lead + _element_shape(f))
+                    out[id(f)] = a.astype(np.float32) if f.dtype == ti.f32 else a.copy()
+        return [out[id(f)] for f in fields]
+
+    def _check_final(self) -> None:
+        if self._tree is None:
+            raise RuntimeError("a FieldSet's values are copied only after finalize() and before destroy()")
+
+    @ti.func
+    def _index(self, g: ti.template(), i):
+        """The index of flat element i of group g's shape (row-major)."""
+        shape = ti.static(self._shapes[g])
+        idx = ti.Vector([0] * ti.static(len(shape)), dt=ti.i32)
+        rest = i
+        for d in ti.static(range(len(shape) - 1, -1, -1)):
+            idx[d] = rest % shape[d]
+            rest //= shape[d]
+        return idx
+
+    @ti.func
+    def _set(self, g: ti.template(), f: ti.template(), i, value):
+        if ti.static(len(self._shapes[g]) == 0):
+            f[None] = value
+        else:
+            f[self._index(g, i)] = value
+
+    @ti.func
+    def _value(self, g: ti.template(), f: ti.template(), i):
+        if ti.static(len(self._shapes[g]) == 0):
+            return f[None]
+        else:
+            return f[self._index(g, i)]
+
+    @ti.kernel
+    def _put(self, g: ti.template(), rows: ti.i32, cols: ti.types.ndarray(), reals: ti.types.ndarray(),
+             ints: ti.types.ndarray()):
+        """Fields of group g from the packed arrays (field k from column cols[k] on, where >= 0)."""
+        for i in range(rows):
+            for k in ti.static(range(len(self._groups[g]))):
+                f = ti.static(self._groups[g][k])
+                c = cols[k]
+                if c >= 0:
+                    src = ti.static(ints if f.dtype == ti.i32 else reals)
+                    if ti.static(not hasattr(f, "n")):
+                        self._set(g, f, i, ti.cast(src[i, c], f.dtype))
+                    elif ti.static(f.ndim == 1):
+                        self._set(g, f, i, ti.Vector([ti.cast(src[i, c + a], f.dtype) for a in ti.static(range(f.n))]))
+                    else:
+                        self._set(g, f, i, ti.Matrix([[ti.cast(src[i, c + a * f.m + b], f.dtype)
+                                                       for b in ti.static(range(f.m))] for a in ti.static(range(f.n))]))
+
+    @ti.kernel
+    def _get(self, g: ti.template(), rows: ti.i32, cols: ti.types.ndarray(), reals: ti.types.ndarray(),
+             ints: ti.types.ndarray()):
+        """The packed arrays from the fields of group g (field k into column cols[k] on, where >= 0)."""
+        for i in range(rows):
+            for k in ti.static(range(len(self._groups[g]))):
+                f = ti.static(self._groups[g][k])
+                c = cols[k]
+                if c >= 0:
+                    dst = ti.static(ints if f.dtype == ti.i32 else reals)
+                    x = self._value(g, f, i)
+                    if ti.static(not hasattr(f, "n")):
+                        dst[i, c] = x
+                    elif ti.static(f.ndim == 1):
+                        for a in ti.static(range(f.n)):
+                            dst[i, c + a] = x[a]
+                    else:
+                        for a, b in ti.static(ti.ndrange(f.n, f.m)):
+                            dst[i, c + a * f.m + b] = x[a, b]
 
     def destroy(self) -> None:
         """Free the fields' memory (the fields are unusable after it); a second call does nothing,

@@ -75,10 +75,8 @@ class CellGrid:
                              f"{n_particles} particles with periodic_x={periodic_x!r}")
         self.n = int(n_particles)
         self.periodic_x = periodic_x
-        self.n_live[None] = self.n
-        self.period[None] = periodic_x if self.periodic else 0.0
         self.n_cells = 0
-        self.cells_live[None] = 0
+        self.fields.write({self.n_live: self.n, self.period: periodic_x if self.periodic else 0.0, self.cells_live: 0})
 
     # ---- host side -----------------------------------------------------------------------
     def destroy(self) -> None:
@@ -103,38 +101,34 @@ class CellGrid:
         if total > self.capacity:
             raise RuntimeError(f"neighbour grid overflow: {total} cells of side {side:.4g} um are needed to cover "
                                f"[{lo}, {hi}] um, {self.capacity} were allocated")
-        self.n_cells = total
-        self.cells_live[None] = total
-        self.origin[None] = lo.tolist()
-        self.cell_size[None] = side
-        self.inv_cell[None] = 1.0 / side
-        self.dims[None] = [int(d) for d in dims]
+        self._lay(lo, side, dims, 1.0 / side)
 
     def geometry(self) -> dict[str, np.ndarray]:
         """The geometry :meth:`configure` laid (origin, cell size, its inverse, cell counts), as
         host values that :meth:`set_geometry` restores exactly."""
-        return {"origin": self.origin[None].to_numpy(), "cell": np.float64(self.cell_size[None]),
-                "inv_cell": np.float64(self.inv_cell[None]), "dims": self.dims[None].to_numpy()}
+        origin, cell, inv_cell, dims = self.fields.read(self.origin, self.cell_size, self.inv_cell, self.dims)
+        return {"origin": origin, "cell": np.float64(cell), "inv_cell": np.float64(inv_cell), "dims": dims}
 
     def cell_size_um(self) -> float:
         return float(self.cell_size[None])
 
     def set_geometry(self, origin, cell_size: float, dims, inv_cell: float) -> None:
         """Restore a geometry exactly as :meth:`configure` once laid it (from a checkpoint)."""
-        dims = [int(d) for d in np.asarray(dims).reshape(self.dim)]
+        dims = np.asarray(dims).reshape(self.dim)
         if int(np.prod(dims)) > self.capacity:
             raise RuntimeError(f"neighbour grid overflow: {int(np.prod(dims))} cells, {self.capacity} allocated")
+        self._lay(np.asarray(origin, dtype=np.float64).reshape(self.dim), float(cell_size), dims, float(inv_cell))
+
+    def _lay(self, origin: np.ndarray, cell_size: float, dims: np.ndarray, inv_cell: float) -> None:
         self.n_cells = int(np.prod(dims))
-        self.cells_live[None] = self.n_cells
-        self.origin[None] = [float(v) for v in np.asarray(origin).reshape(self.dim)]
-        self.cell_size[None] = float(cell_size)
-        self.inv_cell[None] = float(inv_cell)
-        self.dims[None] = dims
+        self.fields.write({self.cells_live: self.n_cells, self.origin: origin, self.cell_size: cell_size,
+                           self.inv_cell: inv_cell, self.dims: np.asarray(dims, dtype=np.int64)})
 
     def bounds(self, x) -> tuple[np.ndarray, np.ndarray]:
         """Bounding box of the positions field x (host arrays)."""
         self._bounds(x)
-        return self.lo[None].to_numpy().astype(np.float64), self.hi[None].to_numpy().astype(np.float64)
+        lo, hi = self.fields.read(self.lo, self.hi)
+        return lo.astype(np.float64), hi.astype(np.float64)
 
     def build(self, x) -> int:
         """Sort the particles into cells; returns the status bits (0 when the grid is valid)."""
@@ -155,7 +149,7 @@ class CellGrid:
         fs.finalize()
         self._pairs(x, radius, out, count)
         m = int(count[None])
-        pairs = out.to_numpy()[:m]
+        pairs = fs.read(out, n=min(m, capacity))[0]
         fs.destroy()
         if m > capacity:
             raise RuntimeError(f"neighbour pair capacity overflow: {m} pairs found, {capacity} allowed")

@@ -21,8 +21,7 @@ class WeightedVelocity:
         fs = self.fields = FieldSet()
         self.idx, self.w, self.total = fs.field(ti.i32, self.k), fs.field(ti.f64, self.k), fs.field(ti.f64)
         fs.finalize()
-        self.idx.from_numpy(indices)
-        self.w.from_numpy(np.asarray(weights, dtype=np.float64))
+        fs.write({self.idx: indices, self.w: np.asarray(weights, dtype=np.float64)})
 
     @ti.kernel
     def _sum(self, U: ti.template()):

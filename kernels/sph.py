@@ -350,7 +350,6 @@ class ContactSPH:
                              f"built for {self.capacity} particles and {self.drive_capacity}")
         if (periodic_x is not None) != self.periodic or (mirror_x is not None) != self.mirror:
             raise ValueError("periodic_x and mirror_x must match the kernel switches the solver was built for")
-        real = _np(self.real)
         unknown = [k for k in material_kinds if k not in self.cfg.eos_kinds]
         if not 0 < len(material_kinds) <= MATERIAL_CAPACITY or unknown:
             raise ValueError(f"materials of EoS kinds {list(material_kinds)} do not fit a solver built for "
@@ -360,40 +359,33 @@ class ContactSPH:
         self.grid.reset(n, periodic_x)
         full = np.zeros(self.drive_capacity)
         full[: table.shape[0], : table.shape[1]] = table
-        self.drive_table.from_numpy(full.astype(real))
-        self.drive_cols[None], self.drive_nt[None] = table.shape
-        self.drive_t0[None] = float(drive_t0_ns)
-        self.drive_inv_dt[None] = 1.0 / float(drive_dt_ns)
         probe = np.zeros(self.drive_capacity[0], dtype=np.int32)
         probe[: table.shape[0]] = np.asarray(drive_probe, dtype=np.int32).reshape(table.shape[0])
-        self.drive_probe.from_numpy(probe)
-        self.half_h_factor[None] = 0.5 * h_factor
-        self.reach_factor[None] = smoothing.SUPPORT * 0.5 * h_factor
-        self.support[None] = smoothing.SUPPORT * h_factor
-        self.cfl_h[None] = cfl * h_factor
-        self.eps_art[None] = artificial_stress
-        self.f_ref[None] = float(smoothing.cubic_spline_shape(1.0 / h_factor))
-        self.plane_a[None], self.plane_b[None] = mirror_x if mirror_x is not None else (0.0, 0.0)
-        self.period[None] = periodic_x if periodic_x is not None else 0.0
+
         def rows(a, width=None):  # a table of one row per material, padded to the capacity
             a = np.asarray(a, dtype=np.float64).reshape(self.n_mat, -1)
             full = np.zeros((MATERIAL_CAPACITY, width or a.shape[1]))
             full[: self.n_mat, : a.shape[1]] = a
             return full if width or a.shape[1] > 1 else full[:, 0]
 
-        self.mat_kind.from_numpy(rows([self.cfg.eos_kinds.index(k) for k in material_kinds]).astype(np.int32))
-        self.mat_eos.from_numpy(rows(eos_params, N_EOS_PARAMS).astype(real))
-        self.mat_str.from_numpy(rows(strength_params, 6).astype(real))
         # per material (rows of tension_limits): pressure floor, squared-sound-speed floor
         # (cavitating fluids only), spall strength (GPa; 1e30: none) and its criterion's flag
         limits = np.asarray(tension_limits, dtype=np.float64).reshape(self.n_mat, 4)
-        self.mat_pmin.from_numpy(rows(np.maximum(limits[:, 0], -1e30)).astype(real))
-        self.mat_c2_floor.from_numpy(rows(limits[:, 1]).astype(real))
-        self.mat_spall.from_numpy(rows(np.stack([np.minimum(limits[:, 2], 1e30), limits[:, 3]], axis=1), 2).astype(real))
-        self.mat_slope.from_numpy(rows(shock_slopes).astype(real))
         groups = np.zeros(self.n_mat) if contact_groups is None else contact_groups
-        self.mat_group.from_numpy(rows(groups).astype(np.int32))
-        self.u2_max[None] = 0.0
+        plane_a, plane_b = mirror_x if mirror_x is not None else (0.0, 0.0)
+        self.fields.write({
+            self.drive_table: full, self.drive_probe: probe,
+            self.drive_cols: table.shape[0], self.drive_nt: table.shape[1],
+            self.drive_t0: float(drive_t0_ns), self.drive_inv_dt: 1.0 / float(drive_dt_ns),
+            self.half_h_factor: 0.5 * h_factor, self.reach_factor: smoothing.SUPPORT * 0.5 * h_factor,
+            self.support: smoothing.SUPPORT * h_factor, self.cfl_h: cfl * h_factor, self.eps_art: artificial_stress,
+            self.f_ref: float(smoothing.cubic_spline_shape(1.0 / h_factor)), self.plane_a: plane_a,
+            self.plane_b: plane_b, self.period: periodic_x if periodic_x is not None else 0.0, self.u2_max: 0.0,
+            self.mat_kind: rows([self.cfg.eos_kinds.index(k) for k in material_kinds]).astype(np.int32),
+            self.mat_eos: rows(eos_params, N_EOS_PARAMS), self.mat_str: rows(strength_params, 6),
+            self.mat_pmin: rows(np.maximum(limits[:, 0], -1e30)), self.mat_c2_floor: rows(limits[:, 1]),
+            self.mat_spall: rows(np.stack([np.minimum(limits[:, 2], 1e30), limits[:, 3]], axis=1), 2),
+            self.mat_slope: rows(shock_slopes), self.mat_group: rows(groups).astype(np.int32)})
 
     # ---- the piston table -----------------------------------------------------------------
     @ti.func
@@ -1366,7 +1358,3 @@ class ContactSPH:
         sum m U over free ones (serial sums)."""
         self._totals()
         return float(self.sum_real[None]), np.asarray(self.sum_vec[None].to_numpy(), dtype=np.float64)
-
-
-def _np(real):
-    return np.float64 if real == ti.f64 else np.float32

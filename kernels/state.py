@@ -126,20 +126,19 @@ class ParticleState:
 
     def upload(self, arrays: dict[str, np.ndarray]) -> None:
         """Copy host arrays of the n live particles (names as the fields) into the fields, cast to
-        the field dtype (the slots past n are zeroed)."""
+        the field dtype (the slots past n keep their values: zero, since :meth:`resize`)."""
+        values = {}
         for name, value in arrays.items():
-            f = getattr(self, name)
-            dtype = np.int32 if f.dtype == ti.i32 else (np.float64 if self.real == ti.f64 else np.float32)
-            value = np.asarray(value, dtype=dtype)
+            value = np.asarray(value)
             if len(value) != self.n:
                 raise ValueError(f"{name}: {len(value)} values for {self.n} particles")
-            full = np.zeros((self.capacity,) + value.shape[1:], dtype=dtype)
-            full[: self.n] = value
-            f.from_numpy(full)
+            values[getattr(self, name)] = value
+        self._fields.write(values, n=self.n)
 
     def download(self, names) -> dict[str, np.ndarray]:
         """Host copies of the n live particles' values of these fields."""
-        return {name: getattr(self, name).to_numpy()[: self.n] for name in names}
+        names = list(names)
+        return dict(zip(names, self._fields.read(*(getattr(self, k) for k in names), n=self.n)))
 
     def destroy(self) -> None:
         """Free the device memory of these fields (else freed when the state is collected)."""

@@ -104,3 +104,46 @@ def test_capacity_classes_are_at_most_41_percent_above_the_count_and_9_percent_f
         assert n <= capacity_class(n, 1024) <= 1.0906 * n
     assert capacity_class(1024, 1024) == 1024 and capacity_class(2048, 1024) == 2048
     assert len({capacity_class(n, 1024) for n in range(1025, 2049)}) == 2  # a class serves many counts
+
+
+def test_a_field_set_copies_host_arrays_in_and_out_as_taichi_itself_does(f64):
+    """FieldSet.write / read (two kernels per shape of the set's fields, instead of Taichi's kernel
+    per field and direction): every kind of field a solver holds (f64, f32 and i32; scalars,
+    vectors, matrices; one value, a table, interleaved arrays) reads back what Taichi's own
+    to_numpy reads, which is the array written cast to the field's dtype; with n, only the first n
+    entries are written (the rest keep theirs) or read; a wrong shape or a field of another set is
+    refused by what is wrong."""
+    import numpy as np
+    import pytest
+
+    from tishock.kernels.fields import FieldSet
+
+    fs = FieldSet()
+    a, b = fs.field(ti.f64, 5), fs.field(ti.i32, 5)
+    v, m = fs.field(ti.types.vector(2, ti.f32), 5), fs.field(ti.types.matrix(2, 3, ti.f64), 5)
+    table, one, pair = fs.field(ti.f64, (3, 4)), fs.field(ti.f32), fs.field(ti.types.vector(2, ti.i32))
+    x, y = ti.field(ti.f64), ti.field(ti.i32)
+    fs.interleave(7, [x, y])
+    fs.finalize()
+    other = FieldSet()  # (a set is declared and finalized before the next: a kernel launch needs it)
+    foreign = other.field(ti.f64, 5)
+    other.finalize()
+    rng = np.random.default_rng(1)
+    values = {a: rng.random(5), b: np.arange(5) - 2, v: rng.random((5, 2)), m: rng.random((5, 2, 3)),
+              table: rng.random((3, 4)), one: 0.1, pair: np.array([3, -4]), x: rng.random(7), y: np.arange(7)}
+    fs.write(values)
+    for (f, written), got in zip(values.items(), fs.read(*values)):
+        taichi_own = f.to_numpy()
+        assert got.dtype == taichi_own.dtype and np.array_equal(got, taichi_own)
+        assert np.array_equal(got, np.asarray(written).astype(taichi_own.dtype))
+    assert fs.read(one)[0] == np.float32(0.1) and float(fs.read(one)[0]) != 0.1  # rounded to f32 once
+    before = x.to_numpy()
+    fs.write({x: np.full(2, 9.0), table: np.ones((2, 4))}, n=2)
+    assert np.array_equal(x.to_numpy(), np.concatenate([[9.0, 9.0], before[2:]]))
+    assert np.array_equal(fs.read(table, n=2)[0], np.ones((2, 4))) and table.to_numpy()[2].tolist() == values[table][2].tolist()
+    with pytest.raises(ValueError, match=r"shape \(4,\) for \(5,\) elements of shape \(2,\)"):
+        fs.write({v: np.zeros(4)})
+    with pytest.raises(ValueError, match="not in this FieldSet"):
+        fs.read(foreign)
+    other.destroy()
+    fs.destroy()
