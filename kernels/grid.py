@@ -132,7 +132,6 @@ class CellGrid:
 
     def build(self, x) -> int:
         """Sort the particles into cells; returns the status bits (0 when the grid is valid)."""
-        self.status[None] = 0
         self._assign(x)
         self._scan()
         self._scatter()
@@ -251,6 +250,7 @@ class CellGrid:
 
     @ti.kernel
     def _assign(self, x: ti.template()):
+        self.status[None] = 0
         for c in range(self.cells_live[None]):
             self.count[c] = 0
             self.fill[c] = 0

@@ -486,7 +486,10 @@ class ContactSPH:
 
     @ti.kernel
     def _prepare(self):
-        """EoS state and shear modulus of every particle; the CFL time step and checks."""
+        """EoS state and shear modulus of every particle; the CFL time step and checks (the
+        status bits and the bad particle start clear: 0 and -1)."""
+        self.status[None] = 0
+        self.bad_particle[None] = -1
         self.dt_min[None] = ti.cast(1e30, self.real)
         self.D_max[None] = 0.0
         e_floor = energy_floor(self.u2_max[None])
@@ -1311,8 +1314,6 @@ class ContactSPH:
         (the energy floor is that of the fastest motion measured by the last :meth:`rates_at`;
         0 before the first). Returns (status bits: BAD_STATE, CELL_TOO_SMALL; a bad particle's
         index or -1)."""
-        self.status[None] = 0
-        self.bad_particle[None] = -1
         self._prepare()
         return int(self.status[None]), int(self.bad_particle[None])
 
