@@ -17,8 +17,8 @@ Host copies. A set copies host arrays into its fields and back (:meth:`FieldSet.
 :meth:`FieldSet.read`) through two kernels per shape of its fields, each taking every field of that
 shape (the ones asked for chosen by a value), the arrays packed side by side. Taichi's own
 ``from_numpy`` / ``to_numpy`` compile a kernel per field and direction, and a scalar's
-``f[None] = v`` one per field component: a solver's set-up compiled ~70 of them, about half the
-time its first step took from an empty kernel cache (docs/speed.md). A per-step scalar read stays
+``f[None] = v`` one per field component: a solver's set-up compiled 35 and 40 of them, and
+its first run from an empty kernel cache took 1.1 s longer (docs/kernels.md). A per-step scalar read stays
 ``f[None]``: its host accessor is the cheapest call once compiled (~10 us against ~100 us for a
 kernel launch that takes arrays).
 """
@@ -170,7 +170,7 @@ class FieldSet:
                         raise ValueError(f"an array of shape {a.shape} for {lead} elements of shape "
                                          f"{_element_shape(f)}")
                     self._columns_of(f, cols, packed, rows)[:] = a.reshape(rows, -1)
-            self._put(g, rows, cols, packed[0], packed[1])
+            self._copy(g, True, rows, cols, packed[0], packed[1])
 
     def read(self, *fields, n: int | None = None) -> list[np.ndarray]:
         """Host copies of these fields of this set (in their dtype: f32 as f32), or of their first
@@ -179,7 +179,7 @@ class FieldSet:
         out = {}
         for g, lead, cols, packed in self._layout(fields, n):
             rows = math.prod(lead)
-            self._get(g, rows, cols, packed[0], packed[1])
+            self._copy(g, False, rows, cols, packed[0], packed[1])
             for f in fields:
                 if self._slot[id(f)][0] == g:
                     a = self._columns_of(f, cols, packed, rows).reshape(lead + _element_shape(f))
@@ -203,55 +203,58 @@ class FieldSet:
 
     @ti.func
     def _set(self, g: ti.template(), f: ti.template(), i, value):
+        """Flat element i of field f of group g := value."""
         if ti.static(len(self._shapes[g]) == 0):
-            f[None] = value
+            f[()] = value
         else:
             f[self._index(g, i)] = value
 
     @ti.func
     def _value(self, g: ti.template(), f: ti.template(), i):
+        """Flat element i of field f of group g."""
         if ti.static(len(self._shapes[g]) == 0):
-            return f[None]
+            return f[()]
         else:
             return f[self._index(g, i)]
 
-    @ti.kernel
-    def _put(self, g: ti.template(), rows: ti.i32, cols: ti.types.ndarray(), reals: ti.types.ndarray(),
-             ints: ti.types.ndarray()):
-        """Fields of group g from the packed arrays (field k from column cols[k] on, where >= 0)."""
-        for i in range(rows):
-            for k in ti.static(range(len(self._groups[g]))):
-                f = ti.static(self._groups[g][k])
-                c = cols[k]
-                if c >= 0:
-                    src = ti.static(ints if f.dtype == ti.i32 else reals)
-                    if ti.static(not hasattr(f, "n")):
-                        self._set(g, f, i, ti.cast(src[i, c], f.dtype))
-                    elif ti.static(f.ndim == 1):
-                        self._set(g, f, i, ti.Vector([ti.cast(src[i, c + a], f.dtype) for a in ti.static(range(f.n))]))
-                    else:
-                        self._set(g, f, i, ti.Matrix([[ti.cast(src[i, c + a * f.m + b], f.dtype)
-                                                       for b in ti.static(range(f.m))] for a in ti.static(range(f.n))]))
+    @ti.func
+    def _from_columns(self, f: ti.template(), packed: ti.template(), i, c):
+        """An element of f's type from row i of packed, columns c on (row-major components)."""
+        if ti.static(not hasattr(f, "n")):
+            return ti.cast(packed[i, c], f.dtype)
+        elif ti.static(f.ndim == 1):
+            return ti.Vector([ti.cast(packed[i, c + a], f.dtype) for a in ti.static(range(f.n))])
+        else:
+            return ti.Matrix([[ti.cast(packed[i, c + a * f.m + b], f.dtype) for b in ti.static(range(f.m))]
+                              for a in ti.static(range(f.n))])
+
+    @ti.func
+    def _to_columns(self, f: ti.template(), packed: ti.template(), i, c, x):
+        """Element x of field f into row i of packed, columns c on (row-major components)."""
+        if ti.static(not hasattr(f, "n")):
+            packed[i, c] = x
+        elif ti.static(f.ndim == 1):
+            for a in ti.static(range(f.n)):
+                packed[i, c + a] = x[a]
+        else:
+            for a, b in ti.static(ti.ndrange(f.n, f.m)):
+                packed[i, c + a * f.m + b] = x[a, b]
 
     @ti.kernel
-    def _get(self, g: ti.template(), rows: ti.i32, cols: ti.types.ndarray(), reals: ti.types.ndarray(),
-             ints: ti.types.ndarray()):
-        """The packed arrays from the fields of group g (field k into column cols[k] on, where >= 0)."""
+    def _copy(self, g: ti.template(), into_fields: ti.template(), rows: ti.i32, cols: ti.types.ndarray(),
+              reals: ti.types.ndarray(), ints: ti.types.ndarray()):
+        """Between the fields of group g and the packed arrays (field k at columns cols[k] on, where
+        >= 0; i32 fields in ints, the others in reals): into the fields or out of them."""
         for i in range(rows):
             for k in ti.static(range(len(self._groups[g]))):
                 f = ti.static(self._groups[g][k])
                 c = cols[k]
                 if c >= 0:
-                    dst = ti.static(ints if f.dtype == ti.i32 else reals)
-                    x = self._value(g, f, i)
-                    if ti.static(not hasattr(f, "n")):
-                        dst[i, c] = x
-                    elif ti.static(f.ndim == 1):
-                        for a in ti.static(range(f.n)):
-                            dst[i, c + a] = x[a]
+                    packed = ti.static(ints if f.dtype == ti.i32 else reals)
+                    if ti.static(into_fields):
+                        self._set(g, f, i, self._from_columns(f, packed, i, c))
                     else:
-                        for a, b in ti.static(ti.ndrange(f.n, f.m)):
-                            dst[i, c + a * f.m + b] = x[a, b]
+                        self._to_columns(f, packed, i, c, self._value(g, f, i))
 
     def destroy(self) -> None:
         """Free the fields' memory (the fields are unusable after it); a second call does nothing,
