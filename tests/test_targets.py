@@ -168,12 +168,8 @@ def test_a_layer_passing_its_materials_limit_is_warned_about_by_name(f64, tmp_pa
     its alpha-phase fit: the run says so, naming the layer, the pressure reached and each limit,
     and summary.json keeps both; the aluminium behind it stays inside its fit and is not named. The run folder holds the layers,
     the interface history (interfaces.csv) and a scene.toml that sets the same target up again."""
-    scene = tmp_path / "iron.toml"
-    scene.write_text('[scene]\ngeometry = "1d"\ndrive = "velocity"\ndrive_values = [0.5]\nD_um = 0.5\n'
-                     't_end_ns = 3.0\nstrength = false\n'
-                     '[[scene.layers]]\nname = "sample"\nmaterial = "iron"\nthickness_um = 10.0\n'
-                     '[[scene.layers]]\nname = "backing"\nmaterial = "aluminium"\nthickness_um = 10.0\n')
-    code, out, err = tishock("run", "target", scene, "--out", tmp_path / "run", "--no-render")
+    code, out, err = _run_1d_piston_target(tishock, tmp_path, 0.5, 0.5, "", [("sample", "iron", 10.0),
+                                                                         ("backing", "aluminium", 10.0)])
     assert code == 0, err
     summary = json.loads((tmp_path / "run" / "summary.json").read_text())
     warned = summary["warnings"]
@@ -187,7 +183,7 @@ def test_a_layer_passing_its_materials_limit_is_warned_about_by_name(f64, tmp_pa
     header = (tmp_path / "run" / "interfaces.csv").read_text().splitlines()[0]
     assert header == "t_ns,u_sample/backing_kms"
     again = target.TargetScene.from_toml(tmp_path / "run" / "scene.toml")
-    assert again == target.TargetScene.from_toml(scene)
+    assert again == target.TargetScene.from_toml(tmp_path / "target.toml")
     # resumed from its last checkpoint, the run keeps its histories and warns no second time
     code, _, err = tishock("run", "resume", tmp_path / "run", "--no-render")
     assert code == 0, err
@@ -397,12 +393,8 @@ def test_the_wave_table_drops_fronts_that_have_left_the_sample_layer(f64, tmp_pa
     a LiF window by 1.5 ns: at 1 ns the wave table has the shock inside the sample at the
     Hugoniot state; at 3 ns it has no front in the sample (it would otherwise read one at the
     interface, across the two materials), and the report says that there is none."""
-    scene = tmp_path / "al_lif.toml"
-    scene.write_text('[scene]\ngeometry = "1d"\ndrive = "velocity"\ndrive_values = [1.0]\nD_um = 0.25\n'
-                     't_end_ns = 3.0\noutput_times_ns = [1.0, 3.0]\nstrength = false\nsample = "sample"\n'
-                     '[[scene.layers]]\nname = "sample"\nmaterial = "aluminium"\nthickness_um = 10.0\n'
-                     '[[scene.layers]]\nname = "window"\nmaterial = "lif"\nthickness_um = 40.0\n')
-    code, _, err = tishock("run", "target", scene, "--out", tmp_path / "run", "--no-render")
+    code, _, err = _run_1d_piston_target(tishock, tmp_path, 1.0, 0.25, 'output_times_ns = [1.0, 3.0]\nsample = "sample"\n',
+                                         [("sample", "aluminium", 10.0), ("window", "lif", 40.0)])
     assert code == 0, err
     waves = {w["t_ns"]: w for w in json.loads((tmp_path / "run" / "summary.json").read_text())["waves"]}
     shock = waves[1.0]["plastic"]
@@ -410,3 +402,14 @@ def test_the_wave_table_drops_fronts_that_have_left_the_sample_layer(f64, tmp_pa
     assert waves[3.0]["plastic"] is None and waves[3.0]["elastic"] is None
     code, out, _ = tishock("report", tmp_path / "run")
     assert code == 0 and "t =   3.0 ns: no front in the sample: the waves have left it" in out
+
+
+def _run_1d_piston_target(tishock, tmp_path, v_kms: float, D_um: float, extra: str, layers):
+    """`tishock run target` on a 1D hydrodynamic target of (name, material, thickness_um) layers
+    driven by a v_kms piston to 3 ns, written into tmp_path/run: (exit code, stdout, stderr)."""
+    scene = tmp_path / "target.toml"
+    scene.write_text(f'[scene]\ngeometry = "1d"\ndrive = "velocity"\ndrive_values = [{v_kms}]\nD_um = {D_um}\n'
+                     f't_end_ns = 3.0\nstrength = false\n{extra}'
+                     + "".join(f'[[scene.layers]]\nname = "{name}"\nmaterial = "{mat}"\nthickness_um = {d}\n'
+                               for name, mat, d in layers))
+    return tishock("run", "target", scene, "--out", tmp_path / "run", "--no-render")
