@@ -24,11 +24,9 @@ kernel launch that takes arrays).
 """
 
 import math
-
-import numpy as np
-
 import weakref
 
+import numpy as np
 import taichi as ti
 
 #: bumped by every Taichi start (tishock.runtime.init): a tree of an earlier start is gone already
@@ -114,7 +112,8 @@ class FieldSet:
         #: the fields by shape (the groups :meth:`write` and :meth:`read` copy with one kernel each)
         self._groups = tuple(tuple(f for f, s in self._declared if s == shape) for shape in shapes)
         self._shapes = tuple(shapes)
-        self._slot = {id(f): (shapes.index(s), self._groups[shapes.index(s)].index(f)) for f, s in self._declared}
+        #: id(field) -> (its group, its place in the group)
+        self._slot = {id(f): (g, k) for g, group in enumerate(self._groups) for k, f in enumerate(group)}
         self._tree = self._builder.finalize()
         _live.add(self)
         # a kernel launch runs Taichi's checks of the fields made since the last one and forgets
