@@ -289,7 +289,7 @@ class ContactSPH:
         self.mat_eos = fs.field(ti.types.vector(N_EOS_PARAMS, real), cap)
         self.mat_str = fs.field(ti.types.vector(6, real), cap)  # (G, poisson, constant-poisson flag, Y0, H, Y_max)
         self.mat_pmin, self.mat_c2_floor = (fs.field(real, cap) for _ in range(2))
-        self.mat_spall = fs.field(ti.types.vector(2, real), cap)  # (spall strength, tensile-mean flag)
+        self.mat_spall = fs.field(ti.types.vector(3, real), cap)  # (spall strength, tensile-mean flag, failed c^2 floor)
         self.mat_slope = fs.field(real, cap)  # the Hugoniot's Us-up slope s (the two-shock impedance)
         self.mat_group = fs.field(ti.i32, cap)  # contact group: across groups no tension (open interfaces)
         self.drive_table = fs.field(real, self.drive_capacity)
@@ -369,8 +369,9 @@ class ContactSPH:
             return full if width or a.shape[1] > 1 else full[:, 0]
 
         # per material (rows of tension_limits): pressure floor, squared-sound-speed floor
-        # (cavitating fluids only), spall strength (GPa; 1e30: none) and its criterion's flag
-        limits = np.asarray(tension_limits, dtype=np.float64).reshape(self.n_mat, 4)
+        # (cavitating fluids only), spall strength (GPa; 1e30: none), its criterion's flag and a
+        # failed particle's squared-sound-speed floor
+        limits = np.asarray(tension_limits, dtype=np.float64).reshape(self.n_mat, 5)
         groups = np.zeros(self.n_mat) if contact_groups is None else contact_groups
         plane_a, plane_b = mirror_x if mirror_x is not None else (0.0, 0.0)
         self.fields.write({
@@ -384,7 +385,7 @@ class ContactSPH:
             self.mat_kind: rows([self.cfg.eos_kinds.index(k) for k in material_kinds]).astype(np.int32),
             self.mat_eos: rows(eos_params, N_EOS_PARAMS), self.mat_str: rows(strength_params, 6),
             self.mat_pmin: rows(np.maximum(limits[:, 0], -1e30)), self.mat_c2_floor: rows(limits[:, 1]),
-            self.mat_spall: rows(np.stack([np.minimum(limits[:, 2], 1e30), limits[:, 3]], axis=1), 2),
+            self.mat_spall: rows(np.stack([np.minimum(limits[:, 2], 1e30), limits[:, 3], limits[:, 4]], axis=1), 3),
             self.mat_slope: rows(shock_slopes), self.mat_group: rows(groups).astype(np.int32)})
 
     # ---- the piston table -----------------------------------------------------------------
@@ -497,7 +498,13 @@ class ContactSPH:
             m = self.s.mat[i]
             rho = self.s.rho[i]
             P, c2 = self.eos_state(m, rho, self.s.e[i])
+            self.s.P[i] = ti.max(P, self.mat_pmin[m])
+            failed = 0
             c2 = ti.max(c2, self.mat_c2_floor[m])
+            if ti.static(self.cfg.spall):
+                failed = self.fail_in_tension(i, c2)
+                if failed != 0:  # it bears no tension: expanded, it has a cavitating fluid's floor
+                    c2 = ti.max(c2, self.mat_spall[m][2])
             e = self.s.e[i]
             finite = (self.s.x[i].norm_sqr() < 1e60 and self.s.U[i].norm_sqr() < 1e60 and ti.abs(P) < 1e30
                       and e < 1e30)
@@ -506,10 +513,6 @@ class ContactSPH:
             if not (finite and c2 > 0.0 and rho > 0.0 and e >= e_floor):  # NaN fails every comparison
                 ti.atomic_or(self.status[None], BAD_STATE)
                 ti.atomic_max(self.bad_particle[None], i)
-            self.s.P[i] = ti.max(P, self.mat_pmin[m])
-            failed = 0
-            if ti.static(self.cfg.spall):
-                failed = self.fail_in_tension(i)
             cl2 = ti.max(c2, 0.0)
             if ti.static(self.cfg.strength):
                 sp = self.mat_str[m]
@@ -527,10 +530,13 @@ class ContactSPH:
             self.status[None] |= CELL_TOO_SMALL
 
     @ti.func
-    def fail_in_tension(self, i):
-        """Spall (module tension): a sample particle whose largest principal stress exceeds its
-        material's spall strength (under its criterion, :func:`tension.fails_in_tension`) fails
-        for good; a failed one has no deviator, no shear modulus
+    def fail_in_tension(self, i, c2):
+        """Spall (module tension): a sample particle fails for good where its largest principal
+        stress exceeds its material's spall strength (under its criterion,
+        :func:`tension.fails_in_tension`), or where its EoS has passed the spinodal, c_b^2 below
+        the failed floor (1 % of the reference value, materials.Material.tension_limits: a hot
+        liquid released sideways far into expansion, where dP/drho -> 0 and no homogeneous state
+        bears tension). A failed one has no deviator, no shear modulus
         and no tension (P >= 0), and its contacts carry no tension (:meth:`pair_terms`). Returns
         the failure flag."""
         if self.s.drive[i] < 0 and self.s.failed[i] == 0:
@@ -542,7 +548,7 @@ class ContactSPH:
                 else:
                     sig1 = tension.largest_principal_plane(self.s.P[i], S[0], S[1], S[2])
             limit = self.mat_spall[self.s.mat[i]]
-            if tension.fails_in_tension(sig1, self.s.P[i], limit[0], limit[1]):
+            if tension.fails_in_tension(sig1, self.s.P[i], limit[0], limit[1]) or c2 < limit[2]:
                 self.s.failed[i] = 1
         if self.s.failed[i] != 0:
             self.s.P[i] = ti.max(self.s.P[i], 0.0)

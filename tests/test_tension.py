@@ -74,7 +74,7 @@ def test_spall_criteria_part_where_released_solid_is_still_compressed():
     for flag in (0.0, 1.0):
         assert tension.fails_in_tension(17.0, -17.0, sp, flag)  # a plain elastic tension (no deviator)
         assert not tension.fails_in_tension(16.0, -16.0, sp, flag)
-    assert DIAMOND.tension_limits()[2:] == (sp, 0.0)
+    assert DIAMOND.tension_limits()[2:4] == (sp, 0.0)
     assert dataclasses.replace(DIAMOND, spall_criterion="principal_tensile_mean").tension_limits()[3] == 1.0
     with pytest.raises(ValueError, match="spall_criterion='axial' is not allowed; choose one of principal, "
                                          "principal_tensile_mean"):
@@ -384,6 +384,34 @@ def test_a_solid_expanding_into_failed_material_keeps_its_heat():
           f"{np.median(heat[intact]):+.4f}; failed {np.median(heat[g['failed'] > 0]):+.2e}")
     assert np.count_nonzero(g["failed"]) == np.count_nonzero(failed)  # nothing else failed
     assert heat[intact].min() > -0.01 * scale
+
+
+def test_a_state_past_the_spinodal_fails_and_bears_no_tension():
+    """Hot aluminium released far into expansion (rho = 0.58 g/cc, e = 6.15 MJ/kg: near what the
+    torn corner of a planar target pushed at 3 km/s reached) is in a tension of 0.61 GPa, below
+    its 1.2 GPa spall strength, but its linear Us-up EoS has no real sound speed there (c_b^2 =
+    -1.6 (km/s)^2: past the spinodal, no homogeneous state bears tension). It fails at once: P = 0
+    and a tenth of its reference sound speed (Material.tension_limits), and the run goes on (it
+    stopped on the bad state before). A block beside it at 2.68 g/cc, e = 0 (P = -0.63 GPa,
+    c_b^2 near its reference) stays intact. 1D, hydrodynamic, the two blocks 5 um apart."""
+    use_runtime("f64")
+    al = M.get("aluminium").with_strength(None)
+    hot, cold = (0.58, 6.15), (2.68, 0.0)
+    P_hot, c2_hot = (float(v) for v in al.eos.state(*hot))
+    P_cold, c2_cold = (float(v) for v in al.eos.state(*cold))
+    c2_floor = al.tension_limits()[4]
+    assert -al.spall_GPa < P_hot < 0.0 and c2_hot < 0.0
+    assert -al.spall_GPa < P_cold < 0.0 and c2_cold > 0.5 * float(al.eos.state(al.rho0, 0.0)[1]) > c2_floor
+    D, n = 0.1, 20
+    x = np.concatenate([(np.arange(n) + 0.5) * D, 2 * n * D + 5.0 + (np.arange(n) + 0.5) * D])
+    rho = np.repeat([hot[0], cold[0]], n)
+    p = ParticleSet(1, x[:, None], np.zeros((2 * n, 1)), rho, np.repeat([hot[1], cold[1]], n), rho * D,
+                    np.zeros(2 * n, dtype=np.int32))
+    sim = Simulation(p, [al])
+    sim.step()
+    f = sim.fields()
+    assert np.all(f["failed"][:n] == 1) and np.all(f["P"][:n] >= 0.0)
+    assert np.all(f["failed"][n:] == 0) and np.all(f["P"][n:] < 0.0)
 
 
 def test_the_tension_options_reach_the_scene_and_its_material():

@@ -136,22 +136,32 @@ class Material:
     def rho0(self) -> float:
         return self.eos.rho_ref
 
+    def _c2_floor(self) -> float:
+        """A tenth of the reference sound speed, squared: where a material that no longer pulls
+        (a cavitating fluid, a failed particle) expands so far that its EoS has no real sound speed
+        (the linear Us-up form far in tension), c is floored here, which keeps the contact solver
+        defined and leaves the dense material alone."""
+        return 0.01 * float(self.eos.state(self.rho0, self.eos.e_ref)[1])
+
     def cavitation(self) -> tuple[float, float]:
-        """(pressure floor GPa, squared-sound-speed floor): (-1e30, 0) without a floor. With one,
-        the released material can expand to a near-vacuum where its EoS has no real sound speed
-        (the linear Us-up form far in tension); there c is floored at 10 % of its reference value,
-        which keeps the contact solver defined and leaves the dense material alone."""
+        """(pressure floor GPa, squared-sound-speed floor): (-1e30, 0) without a floor; with one,
+        P_min_GPa and :meth:`_c2_floor`."""
         if self.P_min_GPa is None:
             return (-1e30, 0.0)
-        c2_ref = float(self.eos.state(self.rho0, self.eos.e_ref)[1])
-        return (float(self.P_min_GPa), 0.01 * c2_ref)
+        return (float(self.P_min_GPa), self._c2_floor())
 
-    def tension_limits(self) -> tuple[float, float, float, float]:
+    def tension_limits(self) -> tuple[float, float, float, float, float]:
         """(pressure floor GPa, squared-sound-speed floor, spall strength GPa, 1 where it fails only
-        under a tensile mean stress else 0): :meth:`cavitation`, the spall strength (1e30 where the
-        material never fails) and its criterion, the kernels' layout."""
-        return (*self.cavitation(), 1e30 if self.spall_GPa is None else float(self.spall_GPa),
-                1.0 if self.spall_criterion == "principal_tensile_mean" else 0.0)
+        under a tensile mean stress else 0, a failed particle's squared-sound-speed floor):
+        :meth:`cavitation`, the spall strength (1e30 where the material never fails), its
+        criterion, and :meth:`_c2_floor` where it can fail (-1e30 where it cannot): a particle
+        whose EoS's c_b^2 falls below it has passed the spinodal and fails too, and a failed one
+        bears no tension and expands as a cavitating fluid does (tishock.kernels.sph); the
+        kernels' layout."""
+        fails = self.spall_GPa is not None
+        return (*self.cavitation(), float(self.spall_GPa) if fails else 1e30,
+                1.0 if self.spall_criterion == "principal_tensile_mean" else 0.0,
+                self._c2_floor() if fails else -1e30)
 
     @property
     def has_strength(self) -> bool:
