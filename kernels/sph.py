@@ -48,7 +48,12 @@ face's where it lets go): the volume change and the work then agree pair by pair
 still conserved exactly (each pair exchanges T*.Ubar), and the Riemann traction T* carries the
 dissipation (its Z (u_j - u_i) part is the upwind viscosity). The Riemann part of U*,
 (s_j - s_i)/(Z_i + Z_j), is a volume-diffusion term that does not integrate to zero across a
-shock where h, V and Z change. The ablator scene (polystyrene, pressure drive) runs "contact".
+shock where h, V and Z change. Between two materials (an interface of a layered target) "average"
+takes U* too: there the pair average is not where the interface moves (a stiff side against a soft
+one: U* stays with the stiff side), and with it the first diamond particle behind 25 um of
+polystyrene pushed at 3 km/s sat at 121 GPa beside a 52 GPa plateau, over-compressed with 40 % of
+its Hugoniot energy, until its release took its internal energy below zero (docs/targets.md). The
+ablator scene (polystyrene, pressure drive) runs "contact".
 
 The pair's heat. With the pair-average velocity both sides of a pair book the same work,
 T*.(U_j - U_i)/2. Side i's stress does sigma_i e.(U_j - U_i)/2 of it, so its heat is
@@ -864,7 +869,9 @@ class ContactSPH:
                 dF_art, T_art = self.artificial_traction(i, j, kind, r, h, w, e, own.R, nb.sig, opened, slip)
                 dF = dF_art
                 T_star += T_art
-            dL, dU, de = self.pair_exchange(kind, j, w, e, own, nb.U, nb.sig, U_star, T_star, slip, second)
+            # the pair average moves the volume and the work only within one material (module doc)
+            mean = kind == SAMPLE_PAIR and self.s.mat[i] == self.s.mat[j]
+            dL, dU, de = self.pair_exchange(kind, mean, j, w, e, own, nb.U, nb.sig, U_star, T_star, slip, second)
             if opened:  # an open crack: no traction, no volume change, no work across it
                 dL = ti.Matrix.zero(self.real, self.dim, self.dim)
                 dU = ti.Vector.zero(self.real, self.dim)
@@ -1049,34 +1056,35 @@ class ContactSPH:
         return w * r * fn, T_art
 
     @ti.func
-    def pair_exchange(self, kind, j, w, e, own, Uj, sig_j, U_star, T_star, slip, second):
+    def pair_exchange(self, kind, mean, j, w, e, own, Uj, sig_j, U_star, T_star, slip, second):
         """(dL, dU, de) of the pair: the velocity of its volume change and work (the contact
-        velocity U*, or with continuity "average" the pair average (U_i + U_j)/2 between sample
-        particles; at a wall the contact's own: the wall's, or the free face's where it lets go),
+        velocity U*, or with continuity "average" the pair average (U_i + U_j)/2 where ``mean``:
+        between two sample particles of one material; across an interface between two materials
+        and at a wall the contact's own: the wall's, or the free face's where it lets go),
         tangential part dropped where the contact slips; the weights of dU and de divided by the
         pair's normalisation (n_i + n_j)/2; two piston particles exchange nothing (the layer is
         rigid and prescribed: neighbouring columns at different velocities would otherwise shear
         each other and book it as piston work); the work split by :meth:`pair_work`."""
         U_pair = U_star
         if ti.static(self.cfg.continuity == "average"):
-            if kind == SAMPLE_PAIR:
+            if mean:
                 U_pair = 0.5 * (own.U + Uj)
         dUr = U_pair - own.U
         if slip:
             dUr = dUr.dot(e) * e
         dL = w * dUr.outer_product(e)
         wc = w * 2.0 / (own.n + self.clamped_norm(j)) * ti.select(kind == PISTON_PAIR, 0.0, 1.0)
-        return dL, wc * T_star, wc * self.pair_work(kind, T_star, dUr, e, own.sig, sig_j, second)
+        return dL, wc * T_star, wc * self.pair_work(mean, T_star, dUr, e, own.sig, sig_j, second)
 
     @ti.func
-    def pair_work(self, kind, T_star, dUr, e, sig_i, sig_j, second):
-        """Side i's share of the pair's work: T*.dUr; with the pair-average velocity, between sample
-        particles with first-order states, the heat exchange X = (sigma_j - sigma_i) e/2 . dUr
+    def pair_work(self, mean, T_star, dUr, e, sig_i, sig_j, second):
+        """Side i's share of the pair's work: T*.dUr; with the pair-average velocity (``mean``),
+        between first-order states, the heat exchange X = (sigma_j - sigma_i) e/2 . dUr
         capped where it would leave a side of a dissipating pair below zero heat
         (``riemann.heat_exchange_kept``; module docstring)."""
         work = T_star.dot(dUr)
         if ti.static(self.cfg.continuity == "average"):
-            if kind == SAMPLE_PAIR and not second:
+            if mean and not second:
                 own_work, nb_work = (sig_i @ e).dot(dUr), (sig_j @ e).dot(dUr)
                 exch = 0.5 * (nb_work - own_work)
                 kept = riemann.heat_exchange_kept(2.0 * work - own_work - nb_work, exch)

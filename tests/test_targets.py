@@ -84,6 +84,74 @@ def test_a_shock_in_aluminium_crossing_into_another_material_gives_the_impedance
     assert dg.front_position(p.y_um, p.u_kms, 0.5 * st.u_kms) == pytest.approx(y_shock, abs=2 * D)
 
 
+def test_the_particles_at_a_stiff_layer_behind_a_soft_one_sit_at_the_impedance_match(f64):
+    """A 3 km/s piston into 10 um of polystyrene on diamond (hydrodynamic, 1D, D = 0.5): once the
+    transmitted shock has run 8 um into the diamond (2.0 ns), the four particles on either side
+    of the interface are at the impedance-match pressure (53.0 GPa) within 8 %
+    (measured: within 4.7 %), and the four of polystyrene move at its velocity within 1 %. With
+    the pair-average velocity across the interface, the first diamond particle sat at 121 GPa
+    and the last polystyrene one at 26 GPa (kernels/sph.py, "Continuity and work")."""
+    D, t = 0.5, 2.0
+    sim = hydro_target([dict(name="ablator", material="polystyrene", thickness_um=10),
+                        dict(name="sample", material="diamond", thickness_um=30)],
+                       drive="velocity", drive_values=(3.0,), D_um=D, t_end_ns=t)
+    eos_a, eos_b = sim.materials[0].eos, sim.materials[1].eos
+    st = exact.impedance_match(eos_a, exact.piston_shock(eos_a, 3.0), eos_b)
+    sim.run(t)
+    f = sim.fields()
+    order = np.flatnonzero(f["drive"] < 0)[np.argsort(f["x"][f["drive"] < 0, 0])]
+    k = np.flatnonzero(f["mat"][order] == 1)[0]  # the first diamond particle
+    before, behind = order[k - 4:k], order[k:k + 4]
+    assert np.all(f["mat"][before] == 0) and np.all(f["mat"][behind] == 1)
+    near = np.concatenate([before, behind])
+    assert np.all(np.abs(f["P"][near] / st.P_GPa - 1) < 0.08), np.round(f["P"][near], 1)
+    assert np.mean(f["U"][before, 0]) == pytest.approx(st.u_kms, rel=0.01)
+
+
+def _axis_interface_velocities(material: str, thickness_um: float, strength: bool, width_um: float,
+                               sample_um: float, times_ns) -> dict:
+    """{geometry: the first layer's mean axial velocity within 1.5 um of the sample's face at each
+    time} for a 3 km/s piston into the layer on diamond at D = 1, in 1D and in a planar target
+    of width_um pushed across its whole width (read on the axis, x < 3 um)."""
+    out = {}
+    for geometry in ("1d", "planar"):
+        sim = target.setup(target.TargetScene(
+            layers=[dict(name="ablator", material=material, thickness_um=thickness_um),
+                    dict(name="sample", material="diamond", thickness_um=sample_um)],
+            geometry=geometry, width_um=width_um if geometry == "planar" else None, drive="velocity",
+            drive_values=(3.0,), D_um=1.0, t_end_ns=max(times_ns), strength=strength))
+        out[geometry] = []
+        for t in times_ns:
+            sim.run(t)
+            f = sim.fields()
+            ax = f["x"].shape[1] - 1
+            face = f["x"][f["mat"] == 1, ax].min()
+            near = (f["mat"] == 0) & (f["drive"] < 0) & (f["x"][:, ax] > face - 1.5)
+            if ax == 1:
+                near &= f["x"][:, 0] < 3.0
+            out[geometry].append(float(np.mean(f["U"][near, ax])))
+    return out
+
+
+@pytest.mark.parametrize("material, thickness_um, strength, sample_um, plateau_ns, run_to_ns", [
+    ("aluminium", 15.0, True, 20.0, (2.0, 2.5), 3.0),
+    ("polystyrene", 15.0, False, 30.0, (3.0,), 4.0)])
+def test_a_planar_target_pushed_across_its_whole_width_runs_through_its_torn_corner(
+        f64, material, thickness_um, strength, sample_um, plateau_ns, run_to_ns):
+    """A 3 km/s piston across the whole 60 um width of a layer on diamond (D = 1): at the
+    piston's edge the layer is torn and released sideways. The run goes on (it stopped before:
+    aluminium at 1.42 ns, a failed particle expanded to 0.65 rho0 where its EoS has no real
+    sound speed; polystyrene at 3.27 ns, a diamond particle at the interface with its internal
+    energy below zero), and on the axis the interface moves as in 1D on its first plateau,
+    within 1.5 % (measured: +0.2 to +0.8 %). Polystyrene runs on into its second step (the
+    reverberation between the piston and the diamond), where the 1D and 2D steps arrive at
+    different times."""
+    u = _axis_interface_velocities(material, thickness_um, strength, 60.0, sample_um, (*plateau_ns, run_to_ns))
+    for t, u1, u2 in zip(plateau_ns, u["1d"], u["planar"]):
+        assert u2 == pytest.approx(u1, rel=0.015), (t, u1, u2)
+    assert np.isfinite(u["planar"][-1])
+
+
 def test_a_shock_at_a_free_face_releases_to_the_isentropes_free_surface_velocity(f64):
     """A 0.5 km/s piston shock in aluminium reaches its free rear face: the face moves at u_fs
     from the release isentrope (about 2 u_p for a weak shock) within 1 %: the mean velocity of
@@ -221,7 +289,8 @@ def test_the_gas_gun_example_gives_the_window_interface_the_impedance_match(f64,
     """The aluminium flyer at 1.2 km/s onto the aluminium sample (u = 0.6 km/s) with its LiF
     window, at D = 1 um: the sample/window interface (what a VISAR through the window follows)
     reaches the hydrodynamic impedance match of aluminium at 0.6 km/s against LiF, 0.612 km/s,
-    within 1.5 % (aluminium's 0.29 GPa strength shifts it; measured -0.1 %), before the release from
+    within 1.5 % (aluminium's 0.29 GPa strength shifts it; measured +0.49 %, the peak of the
+    arrival: +0.04 % with the pair average across the interfaces), before the release from
     the flyer's back arrives, and the velocity a VISAR reads through the LiF is LiF's window factor
     times it; the books of the impact close to round-off, and so does the sum of the per-layer
     books at every sample time (layers.csv), while the flyer hands its energy on. `tishock report` shows the interface
