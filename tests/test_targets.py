@@ -439,6 +439,32 @@ def test_the_laser_drive_pushes_each_column_with_its_spots_ablation_pressure(f64
     assert sim.materials[1].has_strength  # the sample keeps its own
 
 
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
+    "the pressure drive delivers more impulse than its pressure: int P dt x area is what a face "
+    "pushed at P(t) receives, and the piston's books read 1.27 / 1.24 of it in 1D (D = 1 / 0.5) and "
+    "1.15 / 1.13 in a planar slab, at 20 GPa ramped over 1 ns into polystyrene (100 GPa: up to "
+    "1.44): the wall pairs' traction -P summed over a compressed face against the rigid piston "
+    "lattice is not P per area (docs/targets.md, 'Not yet')"))
+@pytest.mark.parametrize("geometry", ["1d", "planar"])
+def test_a_pressure_drive_delivers_the_impulse_of_its_pressure(f64, geometry):
+    """A pressure drive P(t) (0 to 20 GPa over 1 ns, then held) on 30 um of polystyrene (D = 0.5,
+    hydrodynamic; planar: 100 um wide, its half about the axis), under the options the laser and
+    ablator scenes push with ("contact", Heun): by 2 ns the piston has given the layer
+    int P dt x area within 1 % (the books' piston impulse, which the layer's momentum matches to
+    round-off). Under the defaults ("average", midpoint) the excess is smaller but there too
+    (1.095 in 1D, 0.990 planar)."""
+    P0, ramp, t = 20.0, 1.0, 2.0
+    sim = hydro_target([dict(name="a", material="polystyrene", thickness_um=30)], drive="pressure",
+                       drive_t_ns=(0.0, ramp), drive_values=(0.0, P0), D_um=0.5, t_end_ns=t,
+                       geometry=geometry, width_um=100.0 if geometry == "planar" else None,
+                       **target.LASER_OPTIONS)
+    sim.run(t)
+    books = sim.energy_books()
+    area = 50.0 if geometry == "planar" else 1.0  # um (the half width) x unit depth; 1D: per unit area
+    assert books["momentum"][-1] == pytest.approx(books["piston_impulse"][-1], rel=1e-9)
+    assert books["piston_impulse"][-1] == pytest.approx(P0 * (t - 0.5 * ramp) * area, rel=0.01)
+
+
 @pytest.mark.parametrize("change, message", [
     (dict(drive="laser"), "laser=None is not allowed; it must be a [scene.laser] table with drive 'laser'"),
     (dict(laser=dict(intensity_W_cm2=1e12)), "with drive 'laser', and only then"),
