@@ -48,12 +48,13 @@ face's where it lets go): the volume change and the work then agree pair by pair
 still conserved exactly (each pair exchanges T*.Ubar), and the Riemann traction T* carries the
 dissipation (its Z (u_j - u_i) part is the upwind viscosity). The Riemann part of U*,
 (s_j - s_i)/(Z_i + Z_j), is a volume-diffusion term that does not integrate to zero across a
-shock where h, V and Z change. Between two materials (an interface of a layered target) "average"
-takes U* too: there the pair average is not where the interface moves (a stiff side against a soft
-one: U* stays with the stiff side), and with it the first diamond particle behind 25 um of
-polystyrene pushed at 3 km/s sat at 121 GPa beside a 52 GPa plateau, over-compressed with 40 % of
-its Hugoniot energy, until its release took its internal energy below zero (docs/targets.md). The
-ablator scene (polystyrene, pressure drive) runs "contact".
+shock where h, V and Z change. Between two materials (an interface of a layered target, whose
+layers are materials of their own, two aluminium layers too) "average" takes U* too: there the pair
+average is not where the interface moves (a stiff side against a soft one: U* stays with the stiff
+side), and with it the first diamond particle behind 25 um of polystyrene pushed at 3 km/s sat at
+121 GPa beside a 52 GPa plateau, over-compressed with 40 % of its Hugoniot energy, until its
+release took its internal energy below zero (docs/targets.md). The ablator scene (polystyrene,
+pressure drive) runs "contact".
 
 The pair's heat. With the pair-average velocity both sides of a pair book the same work,
 T*.(U_j - U_i)/2. Side i's stress does sigma_i e.(U_j - U_i)/2 of it, so its heat is
@@ -869,7 +870,7 @@ class ContactSPH:
                 dF_art, T_art = self.artificial_traction(i, j, kind, r, h, w, e, own.R, nb.sig, opened, slip)
                 dF = dF_art
                 T_star += T_art
-            # the pair average moves the volume and the work only within one material (module doc)
+            # the pair average moves the volume and the work only within one material (a target's layer; module doc)
             mean = kind == SAMPLE_PAIR and self.s.mat[i] == self.s.mat[j]
             dL, dU, de = self.pair_exchange(kind, mean, j, w, e, own, nb.U, nb.sig, U_star, T_star, slip, second)
             if opened:  # an open crack: no traction, no volume change, no work across it
@@ -1059,7 +1060,8 @@ class ContactSPH:
     def pair_exchange(self, kind, mean, j, w, e, own, Uj, sig_j, U_star, T_star, slip, second):
         """(dL, dU, de) of the pair: the velocity of its volume change and work (the contact
         velocity U*, or with continuity "average" the pair average (U_i + U_j)/2 where ``mean``:
-        between two sample particles of one material; across an interface between two materials
+        between two sample particles of one material (each layer of a target is one of its own);
+        across an interface between two materials
         and at a wall the contact's own: the wall's, or the free face's where it lets go),
         tangential part dropped where the contact slips; the weights of dU and de divided by the
         pair's normalisation (n_i + n_j)/2; two piston particles exchange nothing (the layer is

@@ -403,7 +403,7 @@ def test_a_state_past_the_spinodal_fails_and_bears_no_tension():
     assert -al.spall_GPa < P_hot < 0.0 and c2_hot < 0.0
     assert -al.spall_GPa < P_cold < 0.0 and c2_cold > 0.5 * float(al.eos.state(al.rho0, 0.0)[1]) > c2_floor
     D, n = 0.1, 20
-    x = np.concatenate([(np.arange(n) + 0.5) * D, 2 * n * D + 5.0 + (np.arange(n) + 0.5) * D])
+    x = np.concatenate([(np.arange(n) + 0.5) * D, n * D + 5.0 + (np.arange(n) + 0.5) * D])
     rho = np.repeat([hot[0], cold[0]], n)
     p = ParticleSet(1, x[:, None], np.zeros((2 * n, 1)), rho, np.repeat([hot[1], cold[1]], n), rho * D,
                     np.zeros(2 * n, dtype=np.int32))
