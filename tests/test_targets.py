@@ -190,7 +190,7 @@ def test_a_flyer_leaves_the_target_when_the_release_from_its_back_reaches_an_ope
     interface at t_head = d/Us + d/c1; from there the contact would pull (copper is stiffer), so an
     open interface lets the flyer go (its momentum stops changing, the gap grows) and a bonded one
     holds it (the gap stays one spacing). Measured at D = 0.1 um: the momentum stops changing
-    0.13 ns after t_head (the release, smeared over ~5 D, lowers the contact's pressure early):
+    0.074 ns after t_head (the release, smeared over ~5 D, lowers the contact's pressure early):
     held to 0.2 ns. The flyer leaves at -0.073 km/s; the contact held at P* until t_head would
     give -0.0795, the fully released flyer -0.0839 (the exact answer lies between: the release
     fan and its reflection open the contact inside the fan): held to 12 % of the first."""
