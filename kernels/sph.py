@@ -870,7 +870,7 @@ class ContactSPH:
                 dF_art, T_art = self.artificial_traction(i, j, kind, r, h, w, e, own.R, nb.sig, opened, slip)
                 dF = dF_art
                 T_star += T_art
-            # the pair average moves the volume and the work only within one material (a target's layer; module doc)
+            # the pair average moves the volume and the work only within one material (module doc)
             mean = kind == SAMPLE_PAIR and self.s.mat[i] == self.s.mat[j]
             dL, dU, de = self.pair_exchange(kind, mean, j, w, e, own, nb.U, nb.sig, U_star, T_star, slip, second)
             if opened:  # an open crack: no traction, no volume change, no work across it
@@ -1061,8 +1061,8 @@ class ContactSPH:
         """(dL, dU, de) of the pair: the velocity of its volume change and work (the contact
         velocity U*, or with continuity "average" the pair average (U_i + U_j)/2 where ``mean``:
         between two sample particles of one material (each layer of a target is one of its own);
-        across an interface between two materials
-        and at a wall the contact's own: the wall's, or the free face's where it lets go),
+        across an interface and at a wall U*, the contact's own: the wall's, or the free face's
+        where it lets go),
         tangential part dropped where the contact slips; the weights of dU and de divided by the
         pair's normalisation (n_i + n_j)/2; two piston particles exchange nothing (the layer is
         rigid and prescribed: neighbouring columns at different velocities would otherwise shear

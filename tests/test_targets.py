@@ -89,9 +89,8 @@ def test_the_particles_at_a_stiff_layer_behind_a_soft_one_sit_at_the_impedance_m
     transmitted shock has run 8 um into the diamond (2.0 ns), the four particles on either side
     of the interface are at the impedance-match pressure (53.0 GPa) within 8 %
     (measured: within 4.7 %), and the four of polystyrene's mean velocity is its velocity within
-    1 %. With
-    the pair-average velocity across the interface, the first diamond particle sat at 121 GPa
-    and the last polystyrene one at 26 GPa (kernels/sph.py, "Continuity and work")."""
+    1 %. With the pair-average velocity across the interface, the first diamond particle sat at
+    121 GPa and the last polystyrene one at 26 GPa (kernels/sph.py, "Continuity and work")."""
     D, t = 0.5, 2.0
     sim = hydro_target([dict(name="ablator", material="polystyrene", thickness_um=10),
                         dict(name="sample", material="diamond", thickness_um=30)],
