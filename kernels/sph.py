@@ -327,7 +327,7 @@ class ContactSPH:
         #: particle i's state as each of its pairs reads it (:meth:`own_state`; gU, gsig: its
         #: gradients, zero in first order)
         self.own_t = ti.types.struct(U=vec, rho=real, D=real, Z=real, Zt=real, sig=mat, R=mat, wall=real, n=real,
-                                     gU=mat, gsig=gsig)
+                                     gU=mat, gsig=gsig, mat=ti.i32)
         #: a neighbour's (or its mirror image's) velocity and stress, and their changes along the
         #: pair's separation from its gradients (zero in first order) (:meth:`image_state`)
         self.nb_t = ti.types.struct(U=vec, sig=mat, dU=vec, dsig=mat)
@@ -733,7 +733,7 @@ class ContactSPH:
             gsig = self.s.gsig[i]
         return self.own_t(U=self.s.U[i], rho=rho, D=self.s.D[i], Z=rho * self.s.cl[i], Zt=Zt,
                           sig=sig, R=self.artificial_stress(sig), wall=ti.cast(self.s.drive[i] >= 0, self.real),
-                          n=self.clamped_norm(i), gU=gU, gsig=gsig)
+                          n=self.clamped_norm(i), gU=gU, gsig=gsig, mat=self.s.mat[i])
 
     @ti.func
     def mirror_plane(self, image):
@@ -871,7 +871,9 @@ class ContactSPH:
                 dF = dF_art
                 T_star += T_art
             # the pair average moves the volume and the work only within one material (module doc)
-            mean = kind == SAMPLE_PAIR and self.s.mat[i] == self.s.mat[j]
+            mean = False
+            if ti.static(self.cfg.continuity == "average"):
+                mean = kind == SAMPLE_PAIR and own.mat == self.s.mat[j]
             dL, dU, de = self.pair_exchange(kind, mean, j, w, e, own, nb.U, nb.sig, U_star, T_star, slip, second)
             if opened:  # an open crack: no traction, no volume change, no work across it
                 dL = ti.Matrix.zero(self.real, self.dim, self.dim)
