@@ -196,3 +196,32 @@ def test_a_frame_says_its_geometry(tmp_path, geometry):
     points, data = io.read_frame(path)
     assert len(points) == len(fields["rho"]) and "rho_gcc" in data
     assert io.frame_geometry(io.write_frame(tmp_path, 1, 0.5, fields)) is None
+
+
+def test_a_half_targets_frame_holds_the_whole_cross_section(tmp_path):
+    """With a symmetry plane (the rz axis, a half slab's plane) the VTU holds the particles and
+    their mirror images x -> 2a - x, the radial velocity and the shear S_xy turned, flagged by
+    ``image``; read_frame returns the particles as written, and with images=True both halves."""
+    fields = make_fields(2, True, seed=4)
+    n, plane = len(fields["rho"]), 0.0
+    path = io.write_frame(tmp_path, 0, 1.0, fields, geometry="rz", mirror_plane_x_um=plane)
+    mesh = meshio.read(path)
+    assert len(mesh.points) == 2 * n
+    image = np.asarray(mesh.point_data["image"])
+    assert np.array_equal(image, np.repeat([0, 1], n))
+    half, mirror = mesh.points[:n], mesh.points[n:]
+    assert np.array_equal(mirror[:, 0], 2 * plane - half[:, 0]) and np.array_equal(mirror[:, 1], half[:, 1])
+    v = mesh.point_data["velocity_kms"]
+    assert np.array_equal(v[n:, 0], -v[:n, 0]) and np.array_equal(v[n:, 1], v[:n, 1])
+    assert np.array_equal(mesh.point_data["S_xy_GPa"][n:], -mesh.point_data["S_xy_GPa"][:n])
+    for even in ("rho_gcc", "P_GPa", "S_xx_GPa", "S_zz_GPa", "sigma_e_GPa", "plastic", "piston"):
+        assert np.array_equal(mesh.point_data[even][n:], mesh.point_data[even][:n]), even
+    points, data = io.read_frame(path)
+    assert "image" not in data
+    check_frame_data(points, data, fields, None)
+    assert len(io.read_frame(path, images=True)[0]) == 2 * n
+    assert len(pv.read(path).points) == 2 * n
+    # a half slab's plane elsewhere than x = 0 mirrors about itself
+    path = io.write_frame(tmp_path, 1, 1.0, fields, mirror_plane_x_um=-3.0)
+    mirror = meshio.read(path).points[n:, 0]
+    assert np.array_equal(mirror, -6.0 - fields["x"][:, 0])

@@ -205,8 +205,8 @@ def test_the_round_spot_run_and_its_report(tmp_path, tishock):
     same axis states until the spot edge's release reaches the axis (3 and 5 ns, within 0.5 %;
     measured equal to the printed digits), then the round spot's release, converging on the
     axis, ends the plastic front sooner (measured at D = 4 / 2: 10.55 ns against 11.65 / 11.55);
-    summary.json, manifest.json, the VTU frames and the report name the geometry, the renders
-    exist (mirrored about the axis)."""
+    summary.json, manifest.json, the VTU frames and the report name the geometry, the frames hold
+    both halves and the renders exist (mirrored about the axis)."""
     import json
 
     summaries = {}
@@ -218,7 +218,12 @@ def test_the_round_spot_run_and_its_report(tmp_path, tishock):
         summaries[geometry] = json.loads((out / "summary.json").read_text())
         assert summaries[geometry]["geometry"] == geometry
         assert json.loads((out / "manifest.json").read_text())["geometry"] == geometry
-        assert io.frame_geometry(out / "frames" / "frame_0000.vtu") == geometry  # the VTU frames say it too
+        frame = out / "frames" / "frame_0000.vtu"
+        assert io.frame_geometry(frame) == geometry  # the VTU frames say it too
+        x = io.read_frame(frame, images=True)[0][:, 0]  # and hold the whole cross-section, about
+        plane = io.mirror_plane_x_um(out)  # the axis (rz) or the spot's centre (the half slab)
+        assert plane == (0.0 if geometry == "rz" else pytest.approx(315.0, abs=4.0))
+        assert x.min() == pytest.approx(2 * plane - x.max()) and x.min() < plane < x.max()
     code, out, _ = tishock("report", tmp_path / "rz")
     assert code == 0 and "rz (round spot)" in out
     assert (tmp_path / "rz" / "renders" / "theta_dot_per_ns_0004.png").exists()

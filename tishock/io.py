@@ -236,7 +236,7 @@ def plastic_flag(sigma_e_GPa: np.ndarray, yield_stress_GPa) -> np.ndarray:
     return ((Y > 0) & (sigma_e_GPa >= (1.0 - PLASTIC_RTOL) * Y)).astype(np.int8)
 
 
-def frame_mesh(fields: dict, yield_stress_GPa=None) -> meshio.Mesh:
+def frame_mesh(fields: dict, yield_stress_GPa=None, mirror_plane_x_um: float | None = None) -> meshio.Mesh:
     """The particles as a meshio Mesh: points (um) padded to 3D (z = 0), one vertex cell each, and
     the point data of a frame: rho_gcc, P_GPa, e_MJkg, velocity_kms (3 components, z = 0),
     S_xx_GPa, S_yy_GPa, S_xy_GPa, S_zz_GPa, sigma_e_GPa (von Mises with S_zz), plastic (int8),
@@ -244,7 +244,9 @@ def frame_mesh(fields: dict, yield_stress_GPa=None) -> meshio.Mesh:
     particle has spalled), mass (g/cm^3 um^dim: per unit area in 1D, per unit length along z in
     2D, as tishock.particles holds it; written when the fields hold it, as Simulation.fields
     does), eps_p (the equivalent plastic strain, with strength). Deviator fields are 0 without S,
-    failed without a spall model."""
+    failed without a spall model. With `mirror_plane_x_um` (a half target: a half slab's symmetry
+    plane, the rz axis) the mesh holds the whole cross-section: the particles and their mirror
+    images (:func:`with_mirror_image`)."""
     n, dim = _check_fields(fields)
     points = np.zeros((n, 3))
     points[:, :dim] = fields["x"]
@@ -267,8 +269,35 @@ def frame_mesh(fields: dict, yield_stress_GPa=None) -> meshio.Mesh:
         data["mass"] = np.asarray(fields["mass"], dtype=np.float64)
     if "eps_p" in fields:
         data["eps_p"] = np.asarray(fields["eps_p"], dtype=np.float64)
-    cells = [meshio.CellBlock("vertex", np.arange(n, dtype=np.int64).reshape(-1, 1))]
+    if mirror_plane_x_um is not None:
+        points, data = with_mirror_image(points, data, float(mirror_plane_x_um))
+    cells = [meshio.CellBlock("vertex", np.arange(len(points), dtype=np.int64).reshape(-1, 1))]
     return meshio.Mesh(points, cells, point_data=data)
+
+
+#: point data of a frame that changes sign under the mirror x -> 2a - x: the x component of a
+#: vector (the velocity's first column), the xy shear; every other field is even
+MIRROR_ODD_FIELDS = ("S_xy_GPa",)
+MIRROR_ODD_VECTORS = ("velocity_kms",)
+
+
+def with_mirror_image(points: np.ndarray, data: dict, plane_x_um: float) -> tuple[np.ndarray, dict]:
+    """The particles of a half target (a half slab's symmetry plane or the rz axis at x =
+    plane_x_um) followed by their mirror images x -> 2 plane_x_um - x, the odd fields' signs
+    turned; the point data ``image`` (int8) is 1 on the images, 0 on the particles."""
+    image_points = points.copy()
+    image_points[:, 0] = 2.0 * plane_x_um - image_points[:, 0]
+    out = {}
+    for name, values in data.items():
+        mirror = np.array(values, copy=True)
+        if name in MIRROR_ODD_FIELDS:
+            mirror = -mirror
+        elif name in MIRROR_ODD_VECTORS:
+            mirror[:, 0] = -mirror[:, 0]
+        out[name] = np.concatenate([values, mirror])
+    n = len(points)
+    out["image"] = np.concatenate([np.zeros(n, dtype=np.int8), np.ones(n, dtype=np.int8)])
+    return np.concatenate([points, image_points]), out
 
 
 def _add_field_data(path, name: str, value: int) -> None:
@@ -325,21 +354,23 @@ def write_pvd(run_dir, frames: dict[int, float]) -> Path:
 
 
 def write_frame(run_dir, index: int, t_ns: float, fields: dict, yield_stress_GPa=None,
-                geometry: str | None = None) -> Path:
+                geometry: str | None = None, mirror_plane_x_um: float | None = None) -> Path:
     """Write frame `index` at time `t_ns` (ns) to ``run_dir/frames/frame_NNNN.vtu`` and rewrite
     ``frames.pvd`` with every frame listed so far (a frame of the same index is replaced).
 
     `fields` is a :meth:`Simulation.fields` dict; `yield_stress_GPa` (one value or one per particle)
     sets the ``plastic`` flag; `geometry` ("planar" or "rz") is written as the field data
     ``axisymmetric`` (1: x is the radius r, y is z, each particle a ring; ParaView's Reflect about
-    x = 0 shows the whole cross-section). Both files are written atomically; returns the frame's
-    path.
+    x = 0 shows the whole cross-section). With `mirror_plane_x_um` (a half target) the frame holds
+    the whole cross-section: the particles and their mirror images, flagged by the point data
+    ``image`` (ParaView: Threshold on image to see one half). Both files are written atomically;
+    returns the frame's path.
     """
     if isinstance(index, bool) or not isinstance(index, (int, np.integer)) or index < 0:
         raise ValueError(f"write_frame: index={index!r} is not allowed; it must be an integer >= 0")
     if not math.isfinite(float(t_ns)):
         raise ValueError(f"write_frame: t_ns={t_ns!r} is not allowed; it must be a finite time in ns")
-    mesh = frame_mesh(fields, yield_stress_GPa)
+    mesh = frame_mesh(fields, yield_stress_GPa, mirror_plane_x_um)
     path = frame_path(run_dir, int(index))
     with atomic_path(path) as tmp:
         meshio.write(tmp, mesh, file_format="vtu")
@@ -351,10 +382,15 @@ def write_frame(run_dir, index: int, t_ns: float, fields: dict, yield_stress_GPa
     return path
 
 
-def read_frame(path) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-    """(points (n, 3) um, point data by name) of a frame file."""
+def read_frame(path, images: bool = False) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """(points (n, 3) um, point data by name) of a frame file: the simulated particles only, unless
+    `images` (then also the mirror images of a half target's frame, point data ``image`` = 1)."""
     mesh = meshio.read(path)
-    return mesh.points, dict(mesh.point_data)
+    points, data = mesh.points, dict(mesh.point_data)
+    if images or "image" not in data:
+        return points, data
+    keep = np.asarray(data.pop("image")) == 0
+    return points[keep], {name: values[keep] for name, values in data.items()}
 
 
 def frame_geometry(path) -> str | None:

@@ -361,13 +361,9 @@ def frame_map_data(points, data, field: str, frame):
     return points[keep, 0], points[keep, 1], values[keep].astype(np.float64)
 
 
-#: fields that change sign under the mirror x -> 2a - x
-MIRROR_ODD_FIELDS = ("S_xy_GPa",)
-
-
 def mirrored(x, y, v, plane_x_um: float, field: str):
     """The half slab and its mirror image in the symmetry plane x = plane_x_um: the whole spot."""
-    sign = -1.0 if field in MIRROR_ODD_FIELDS else 1.0
+    sign = -1.0 if field in io.MIRROR_ODD_FIELDS else 1.0
     return np.concatenate([x, 2.0 * plane_x_um - x]), np.concatenate([y, y]), np.concatenate([v, sign * v])
 
 

@@ -323,6 +323,8 @@ class SceneRun:
         self.end_frame = None if self.end_key in self.outputs else len(self.outputs)
         self.end_profile: dg.Profile | None = None
         self.checkpoint_every_ns = checkpoint_every_ns
+        #: a half target's symmetry plane (the half slab's, the rz axis): frames show both halves
+        self.mirror_plane_x_um = self.scene.spot_x_um if sim.mirror_x is not None else None
         self.rows: list[tuple[float, float, float]] = []
         self.states: dict = {}
         self.gauges = Gauges(sim, self.scene.gauges_um, self.scene.lagrangian_gauges_um)
@@ -446,10 +448,12 @@ class SceneRun:
                 self.rows.append((sim.t_ns, el.y_um if el else math.nan, pl.y_um if pl else math.nan))
                 key = round(float(t), 6)
                 if key in self.outputs:
-                    io.write_frame(self.out, self.outputs[key], sim.t_ns, fields, self.Y, sim.geometry)
+                    io.write_frame(self.out, self.outputs[key], sim.t_ns, fields, self.Y, sim.geometry,
+                                   self.mirror_plane_x_um)
                     self.states[key] = (el, pl, prof)
                 elif key == self.end_key:
-                    io.write_frame(self.out, self.end_frame, sim.t_ns, fields, self.Y, sim.geometry)
+                    io.write_frame(self.out, self.end_frame, sim.t_ns, fields, self.Y, sim.geometry,
+                                   self.mirror_plane_x_um)
                     self.end_profile = prof
                 if self._stop is not None:
                     self.save_checkpoint()
@@ -517,7 +521,7 @@ class SceneRun:
         rt = current()
         io.write_manifest(self.out, arch=rt.arch, precision=rt.precision, threads=rt.threads, particles=sim.n,
                           steps=sim.steps, wall_s=sim.wall_s, t_end_ns=sim.t_ns, scene=sim.name, geometry=sim.geometry,
-                          mirror_plane_x_um=sim.scene.spot_x_um if sim.mirror_x is not None else None)
+                          mirror_plane_x_um=self.mirror_plane_x_um)
         self.save_checkpoint()
         if render:
             profiles = [(key, self.states[key][2]) for key in sorted(self.states)]
