@@ -79,24 +79,63 @@ def test_a_wide_weak_front_keeps_the_displacement_rule():
     assert fronts[0]["y_um"] == pytest.approx(EDGE_UM, abs=0.5)
 
 
+def _displacement_sources(y, I) -> list[float]:
+    """The displacement rule alone: the source y0 = Y - E(Y) of every displacement peak."""
+    E_um = pci.displacement_um(y, I, 4.0 * SQRT_LZ)
+    return [float(y[i] - E_um[i]) for i in pci._peaks(E_um, pci.MIN_PROMINENCE_UM)]
+
+
 @pytest.mark.parametrize("dphi, width_um", [(25.0, 0.8), (40.0, 0.4), (12.0, 2.5)])
 def test_the_ramp_rule_finds_fronts_where_rays_cross(dphi, width_um):
     """Fronts 0.4-2.5 um wide of 12-40 rad (between the values of the ramp rule's table): rays
-    cross, the pattern rule's fronts lie 1.3-10 um off; rule "ramp" finds one front, by its
+    cross, the displacement peaks' sources lie 1.3-10 um off; rule "ramp" finds one front, by its
     forward model, within 0.05 um of the middle of the phase step."""
     y, I = _front_lineout(dphi, width_um)
-    before = [f["y_um"] for f in pci.find_fronts(y, I, SQRT_LZ)]
+    before = _displacement_sources(y, I)
     assert max(abs(v - EDGE_UM) for v in before) > 1.0, before
     fronts = pci.find_fronts(y, I, SQRT_LZ, rule="ramp")
     assert [f["rule"] for f in fronts] == ["ramp"], fronts
     assert fronts[0]["y_um"] == pytest.approx(EDGE_UM, abs=0.05)
 
 
+@pytest.mark.parametrize("dphi, width_um", [(25.0, 0.8), (40.0, 0.4), (20.0, 0.2), (12.0, 2.5)])
+def test_the_fringe_rule_places_a_diffracting_front_at_its_edge(dphi, width_um):
+    """Fronts 0.2-2.5 um wide of 12-40 rad: too wide for the edge fit, the light they bend
+    makes caustics whose displacement peaks lie 1-10 um off, and the fringes they throw ahead
+    follow one edge's chirp (y_n - y_e)^2 = 2 lambda z (n + n0) from order 0.9-2.1 on. The
+    default rule gives one front, by its fringes, within 0.4 um of the middle of the phase step
+    (measured +0.02 to +0.08 um at 0.2-0.8 um wide, +0.31 at 2.5)."""
+    y, I = _front_lineout(dphi, width_um)
+    assert max(abs(v - EDGE_UM) for v in _displacement_sources(y, I)) > 1.0
+    fronts = pci.find_fronts(y, I, SQRT_LZ)
+    assert [f["rule"] for f in fronts] == ["fringes"], fronts
+    assert fronts[0]["y_um"] == pytest.approx(EDGE_UM, abs=0.4)
+    assert fronts[0]["order0"] < pci.MAX_FIRST_ORDER and fronts[0]["fringes"] >= pci.MIN_FRINGES
+
+
+def test_the_chirp_law_gives_back_its_edge_and_order():
+    """fit_chirp on maxima placed exactly on (y_n - y_e)^2 = 2 lambda z (n + n0) returns y_e and
+    n0 with no misfit; fringe_chirps finds that run in a lineout that peaks there (and only
+    there), and a periodic ripple of the same mean spacing is no chirp."""
+    lz = SQRT_LZ ** 2
+    y_max = 40.0 + np.sqrt(2 * lz * (np.arange(8) + 0.37))
+    y_e, n0, misfit = pci.fit_chirp(y_max, lz)
+    assert y_e == pytest.approx(40.0, abs=1e-9) and n0 == pytest.approx(0.37, abs=1e-9) and misfit < 1e-9
+    y = np.arange(0.0, 80.0, DY_UM)
+    bumps = sum(np.exp(-0.5 * ((y - m) / 0.15) ** 2) for m in y_max)
+    (run,) = pci.fringe_chirps(y, 1.0 + bumps, lz)
+    assert run["fringes"] == 8 and run["edge_um"] == pytest.approx(40.0, abs=0.05)
+    ripple = 1.0 + 0.1 * np.cos(2 * np.pi * (y - y_max[0]) / np.mean(np.diff(y_max)))
+    assert pci.fringe_chirps(y, ripple, lz) == []
+
+
 def test_the_ramp_rule_finds_an_sph_columns_two_fronts_within_one_D():
     """The 1D diamond column at D = 0.25 um (6e12 W/cm^2) at 8 ns, its density laid in a strip of
     columns and imaged through 300 um along the beam (plane; the fronts' steps ~10 rad over
     ~2 um: rays cross): rule "ramp" finds the elastic and the plastic front within one D of the
-    particle data's (u at half its jump); the pattern rule's first two lie > 2 um off."""
+    particle data's (u at half its jump). The pattern rule finds the elastic front by its
+    fringes, within one D too (measured -0.02 um), and the plastic one, whose fringes fall on the
+    elastic front's, by its displacement peak > 2 um off (measured +2.3 um)."""
     from tishock import diagnostics as dg, exact
     from tishock.run import hel_velocity_kms
     from tishock.scenarios import diamond
@@ -118,10 +157,10 @@ def test_the_ramp_rule_finds_an_sph_columns_two_fronts_within_one_D():
     image = pci.synthetic_image(sample, (xs.mean() - 0.5 * D, xs.mean() + 0.5 * D, pl.y_um - 25.0, el.y_um + 15.0), optics)
     I = image.relative.mean(axis=1)
     delta, beta = pci.optical_constants("C", E)
-    pattern = [g["y_um"] for g in pci.find_fronts(image.y_um, I, SQRT_LZ)[:2]]
+    pattern = pci.find_fronts(image.y_um, I, SQRT_LZ)[:2]
     ramp = pci.find_fronts(image.y_um, I, SQRT_LZ, rule="ramp", beta_over_delta=beta / delta)
-    print("particles", el.y_um, pl.y_um, "pattern", pattern, "ramp", ramp)
-    assert abs(pattern[0] - el.y_um) > 2.0 and abs(pattern[1] - pl.y_um) > 2.0
+    assert [g["rule"] for g in pattern] == ["fringes", "displacement"]
+    assert abs(pattern[0]["y_um"] - el.y_um) < D and abs(pattern[1]["y_um"] - pl.y_um) > 2.0
     assert [g["rule"] for g in ramp] == ["ramp", "ramp"]
     assert ramp[0]["y_um"] == pytest.approx(el.y_um, abs=D) and ramp[1]["y_um"] == pytest.approx(pl.y_um, abs=D)
 

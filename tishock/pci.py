@@ -491,12 +491,15 @@ def fit_sharp_front(y_um, I, y_edge_um: float, model: EdgeModel, iterations: int
     I = c <|U|^2>. The linear residual fits the seven terms of <|U|^2> with free coefficients;
     the residual fits c, a, b themselves (Levenberg-Marquardt from the linear fit), so that a
     pattern the edge cannot make is not taken for one. Residuals are the fraction of the
-    lineout's variance about its mean left unexplained, over the points given."""
+    lineout's variance about its mean left unexplained, over the points given; both are inf
+    where the lineout is flat there (no edge to fit: a clipped or constant stretch)."""
     y, d = np.asarray(y_um, float), np.asarray(I, float)
+    var = float((d - d.mean()) @ (d - d.mean()))
+    if var == 0.0:
+        return math.inf, math.inf, np.array([d.mean(), 0.0, 0.0, 0.0, 0.0])
     B = model.at(y - y_edge_um)
     A = np.column_stack([np.ones_like(y), *B])
     coef = np.linalg.lstsq(A, d, rcond=None)[0]
-    var = float((d - d.mean()) @ (d - d.mean()))
     lin = float(np.sum((d - A @ coef) ** 2)) / var
     c = coef[0]
     p = np.array([c, coef[1] / (2 * c), -coef[2] / (2 * c), coef[4] / (2 * c), -coef[5] / (2 * c)])
@@ -560,7 +563,7 @@ def find_sharp_fronts(y_um, I, sqrt_lambda_z_um: float, detector_fwhm_um: float 
         if not (lin[k] <= lin[k - 1] and lin[k] < lin[k + 1]):
             continue
         curve = lin[k - 1] - 2 * lin[k] + lin[k + 1]
-        shift = 0.5 * (lin[k - 1] - lin[k + 1]) / curve if curve > 0 else 0.0
+        shift = 0.5 * (lin[k - 1] - lin[k + 1]) / curve if math.isfinite(curve) and curve > 0 else 0.0
         y_e = y[k + n] + dy * float(np.clip(shift, -0.5, 0.5))
         _, residual, p = fit_sharp_front(y[windows[k]], I[windows[k]], y_e, model)
         one_plus_a = 1.0 + p[1] + 1j * p[2]
@@ -745,6 +748,102 @@ def find_ramp_fronts(y_um, I, sqrt_lambda_z_um: float, detector_fwhm_um: float =
              for y_k, w_k, p_k in sorted(kept, key=lambda f: -f[0])], residual)
 
 
+#: a chirp of fringes holds at least this many consecutive intensity maxima (two more than its
+#: law's two unknowns, so that the law is tested twice over)
+MIN_FRINGES = 4
+
+
+def intensity_maxima_um(y_um, I) -> np.ndarray:
+    """y (um) of every local maximum of a lineout, placed to a fraction of a sample by a parabola
+    through it and its neighbours; ascending."""
+    y, I = np.asarray(y_um, float), np.asarray(I, float)
+    k = np.flatnonzero((I[1:-1] > I[:-2]) & (I[1:-1] >= I[2:])) + 1
+    curve = I[k - 1] - 2.0 * I[k] + I[k + 1]
+    shift = np.where(curve < 0, 0.5 * (I[k - 1] - I[k + 1]) / np.where(curve < 0, curve, -1.0), 0.0)
+    return y[k] + np.clip(shift, -0.5, 0.5) * (y[1] - y[0])
+
+
+def fit_chirp(y_max_um, lambda_z_um2: float) -> tuple[float, float, float]:
+    """(edge y_e um, order n0 of the first maximum, largest misfit um) of consecutive fringe
+    maxima y_n (n = 0, 1, ...) fitted to the chirp of a diffracting edge,
+
+        (y_n - y_e)^2 = 2 lambda z (n + n0),
+
+    the fringes of the light an edge at y_e scatters, beating with the direct beam (Fresnel
+    kernel phase pi s^2 / (lambda z); Born & Wolf, Principles of Optics, section 8.7: an opaque
+    edge's maxima at v = s sqrt(2 / (lambda z)) = 1.22, 2.34, 3.08, i.e. n0 = 0.19 ... 0.18). The
+    law is linear in 2 y_e and C = 2 lambda z n0 - y_e^2: y_n^2 - 2 lambda z n = 2 y_e y_n - C',
+    solved by least squares; misfit inf where C gives no real root."""
+    y = np.asarray(y_max_um, float)
+    n = np.arange(len(y), dtype=float)
+    (a, b), *_ = np.linalg.lstsq(np.c_[y, np.ones_like(y)], y ** 2 - 2.0 * lambda_z_um2 * n, rcond=None)
+    y_e = 0.5 * a
+    c = b + y_e ** 2  # = 2 lambda z n0
+    if c < 0:
+        return y_e, c / (2.0 * lambda_z_um2), math.inf
+    return y_e, c / (2.0 * lambda_z_um2), float(np.max(np.abs(y_e + np.sqrt(2.0 * lambda_z_um2 * n + c) - y)))
+
+
+def fringe_chirps(y_um, I, lambda_z_um2: float) -> list[dict]:
+    """The runs of consecutive intensity maxima of a lineout that follow one edge's chirp
+    (fit_chirp) to within the lineout's spacing dy: from the lowest y up, a run starts where
+    MIN_FRINGES maxima fit with the edge behind them and inside the lineout, and grows while the
+    next maximum still fits. Returns [{"edge_um", "order0", "first_um", "last_um", "fringes",
+    "misfit_um", "continues"}] ascending; "continues" is True where a run begins at the maximum
+    right after the previous run's last (the same fringes, past an order the law lost)."""
+    y = np.asarray(y_um, float)
+    dy = y[1] - y[0]
+    m = intensity_maxima_um(y, I)
+    runs, i, end = [], 0, -2
+    while i + MIN_FRINGES <= len(m):
+        j = i + MIN_FRINGES
+        fit = fit_chirp(m[i:j], lambda_z_um2)
+        if not (fit[2] < dy and y[0] < fit[0] < m[i]):
+            i += 1
+            continue
+        while j < len(m):
+            longer = fit_chirp(m[i:j + 1], lambda_z_um2)
+            if not (longer[2] < dy and y[0] < longer[0] < m[i]):
+                break
+            fit, j = longer, j + 1
+        runs.append({"edge_um": float(fit[0]), "order0": float(fit[1]), "first_um": float(m[i]),
+                     "last_um": float(m[j - 1]), "fringes": j - i, "misfit_um": float(fit[2]), "continues": i == end + 1})
+        i, end = j, j - 1
+    return runs
+
+
+#: a chirp is an edge's own when it starts within this many orders of the edge: the caustic of a
+#: front 0.2-2.5 um wide of 12-40 rad takes its first one or two (the synthetic fronts of
+#: tests/test_pci_fronts.py start at orders 0.9-2.1, the paper-resolution runs' at 0.8-0.9); the
+#: weak far fringes of fronts 6-10 um wide start at orders 7-41 (the D = 1 um runs), where the
+#: chirp's spacing changes too slowly to tell one edge from another (docs/pci.md)
+MAX_FIRST_ORDER = 3.0
+
+
+def _apply_fringes(fronts: list[dict], chirps: list[dict], reach_um: float) -> list[dict]:
+    """The displacement rule's fronts with the fringe rule applied (find_fronts): a chirp that
+    starts near its edge (order0 < MAX_FIRST_ORDER) is an edge, a front ``"rule": "fringes"``
+    at its edge, and the displacement peaks on its fringes (detector y from the edge to its last
+    fringe, continuations included) or with their source within reach_um of its edge (the dark
+    side of its caustic) are not fronts. A chirp that starts at a higher order says nothing
+    about fronts."""
+    out = list(fronts)
+    k = 0
+    while k < len(chirps):
+        c, last = chirps[k], chirps[k]["last_um"]
+        while k + 1 < len(chirps) and chirps[k + 1]["continues"]:
+            k += 1
+            last = chirps[k]["last_um"]
+        k += 1
+        if c["order0"] < MAX_FIRST_ORDER:
+            y_e = c["edge_um"]
+            out = [f for f in out if not (f["rule"] == "displacement" and (
+                y_e < f["detector_y_um"] <= last or abs(f["y_um"] - y_e) <= reach_um))]
+            out.append({"y_um": y_e, "detector_y_um": y_e, "displacement_um": 0.0, "rule": "fringes",
+                        "fringes": c["fringes"], "order0": c["order0"], "misfit_um": c["misfit_um"]})
+    return sorted(out, key=lambda f: -f["y_um"])
+
+
 def front_rule_text(rule: str) -> str:
     """The words a fronts file gives for find_fronts's rule."""
     ramp = "then finite-width fronts by their fitted forward model (rule ramp), " if rule == "ramp" else ""
@@ -769,7 +868,12 @@ def find_fronts(y_um, I, sqrt_lambda_z_um: float, min_prominence_um: float = MIN
       source y0 = Y - E(Y), the steepest point of the projected density (``"rule":
       "displacement"``), unless it lies within the fit window (EDGE_HALF_WINDOW sqrt(lambda z))
       of a sharp front; E is taken from the lineout divided by the sharp fronts' fitted patterns
-      (their fringes of 3-30 rad made such peaks 4-9 um from the edge).
+      (their fringes of 3-30 rad made such peaks 4-9 um from the edge);
+    - and fringes (fringe_chirps, _apply_fringes): a front narrow enough to diffract but too wide
+      for the edge fit throws a chirp of fringes ahead of it, whose crossings of the level are
+      displacement peaks and not fronts; a run of maxima on one edge's chirp from near its
+      first order is a front at that edge (``"rule": "fringes"``) and takes the displacement peaks on
+      it out.
 
     The first is the elastic front, the next the plastic one. Each rule's offset from the true
     front is measured (docs/pci.md). Returns [{"y_um", "detector_y_um", "displacement_um",
@@ -782,7 +886,8 @@ def find_fronts(y_um, I, sqrt_lambda_z_um: float, min_prominence_um: float = MIN
         ramp, residual = find_ramp_fronts(y, I, sqrt_lambda_z_um, detector_fwhm_um, beta_over_delta)
         if ramp and residual < MAX_RAMP_RESIDUAL:
             return [{**f, "detector_y_um": f["y_um"], "displacement_um": 0.0, "residual": residual} for f in ramp]
-    E = displacement_um(y, I / np.prod([f["pattern"] for f in sharp], axis=0), 4.0 * sqrt_lambda_z_um)
+    I_fronts = I / np.prod([f["pattern"] for f in sharp], axis=0)  # the lineout less the sharp fronts' patterns
+    E = displacement_um(y, I_fronts, 4.0 * sqrt_lambda_z_um)
     reach = EDGE_HALF_WINDOW * sqrt_lambda_z_um
     fronts = [{"y_um": f["y_um"], "detector_y_um": f["y_um"], "displacement_um": 0.0, "rule": "edge",
                **{k: v for k, v in f.items() if k != "pattern"}} for f in sharp]
@@ -791,7 +896,9 @@ def find_fronts(y_um, I, sqrt_lambda_z_um: float, min_prominence_um: float = MIN
         if all(abs(y0 - f["y_um"]) > reach and abs(y[i] - f["y_um"]) > reach for f in sharp):
             fronts.append({"y_um": y0, "detector_y_um": float(y[i]), "displacement_um": float(E[i]),
                            "rule": "displacement"})
-    return sorted(fronts, key=lambda f: -f["y_um"])
+    chirps = [c for c in fringe_chirps(y, I_fronts, sqrt_lambda_z_um ** 2)
+              if all(abs(c["edge_um"] - f["y_um"]) > reach for f in sharp)]
+    return _apply_fringes(fronts, chirps, reach)
 
 
 # ------------------------------------------------------------------------------ detector files
