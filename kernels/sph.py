@@ -246,6 +246,7 @@ class KernelSwitches:
     mirror: bool  # symmetry planes x = a, b bound the domain (2D)
     geometry: str  # 2D: "planar" (plane strain) or "rz" (axisymmetric about x = 0, the plane a); 1D: "planar"
     shock_impedance: bool  # sample contacts solved with the two-shock impedance (module docstring)
+    drive_axis: int  # the piston's direction: dim - 1 (the shock axis) or, in 2D, 0 (x; in rz the radius)
 
     def __post_init__(self):
         for kind in self.eos_kinds:
@@ -260,6 +261,8 @@ class KernelSwitches:
             raise ValueError(f"geometry={self.geometry!r} is not allowed; choose one of {', '.join(GEOMETRIES)}")
         if self.geometry == "rz" and not (self.dim == 2 and self.mirror):
             raise ValueError("geometry 'rz' needs 2D and the axis as a symmetry plane (mirror)")
+        if self.drive_axis not in range(self.dim):
+            raise ValueError(f"drive_axis={self.drive_axis!r} is not allowed in {self.dim}D; it must lie in 0..{self.dim - 1}")
         if self.dim == 1 and self.piston_contact != "stick":  # one face in 1D: the same kernels
             object.__setattr__(self, "piston_contact", "stick")
 
@@ -279,7 +282,7 @@ class ContactSPH:
         self.n_mat = 0  # the scene's materials (:meth:`load`), at most MATERIAL_CAPACITY
         self.periodic, self.mirror = config.periodic, config.mirror
         self.rz = config.geometry == "rz"
-        self.axis = config.dim - 1  # the shock (piston) direction: x in 1D, y in 2D
+        self.axis = config.drive_axis  # the piston's direction: the shock axis (x in 1D, y in 2D) or x
         self.traction_drive = config.drive_mode == "pressure"
         # the free-slip face's own contact (a pressure drive's wall already carries no shear)
         self.slip_face = (config.piston_contact == "slip" and self.dim == 2 and config.strength
@@ -434,7 +437,7 @@ class ContactSPH:
                 v = ti.Vector.zero(self.real, self.dim)
                 v[self.axis] = self.drive_col_v[col]
                 if ti.static(self.cfg.piston_contact == "slip" and self.dim == 2):
-                    v[0] = self.s.U[self.drive_probe[col]][0]
+                    v[1 - self.axis] = self.s.U[self.drive_probe[col]][1 - self.axis]
                 self.s.U[i] = v
 
     @ti.kernel

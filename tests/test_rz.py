@@ -16,7 +16,7 @@ from tishock.eos import IdealGas
 from tishock.materials import Material, Strength
 from tishock.particles import ParticleSet
 from tishock.scenarios import piston
-from tishock.simulation import Simulation, SolverOptions
+from tishock.simulation import PistonDrive, Simulation, SolverOptions
 
 ALUMINIUM = M.get("aluminium").with_spall(None)  # the expansion pulls: past its spall strength it would fail
 
@@ -271,3 +271,81 @@ def test_sedov_blast_in_rz(f64):
     assert 0.5 * (edges[i] + edges[i + 1]) == pytest.approx(R_exact, rel=0.02)
     assert med[i] > 0.6 * (SEDOV_GAMMA + 1) / (SEDOV_GAMMA - 1)
     assert E_end == pytest.approx(E_start, rel=0.01)
+
+
+@pytest.mark.parametrize("mode", ["velocity", "pressure"])
+def test_a_lateral_drive_is_the_shock_axis_drive_turned(f64, mode):
+    """PistonDrive.lateral pushes along x: a planar block of aluminium with strength driven along
+    x (its columns rows of one y) against the same block turned by 90 degrees and driven along y,
+    by a velocity (1 km/s) or a pressure (10 GPa) drive, stick face, free sides: after 40 steps
+    every particle's state is the turned one's to round-off (the pair sums run in another order)."""
+    mat = ALUMINIUM.with_strength(Strength(Y_GPa=0.3, G_GPa=27.6))
+    D, n_along, n_across, rows = 1.0, 24, 10, 3
+    runs = {}
+    for lateral in (False, True):
+        sample = ParticleSet.lattice(2, [0.0, 0.0], [n_across, n_along], D, mat.rho0, mat.eos.e_ref)
+        wall = ParticleSet.lattice(2, [0.0, -rows * D], [n_across, rows], D, mat.rho0, mat.eos.e_ref, drive="column")
+        parts = ParticleSet.concat(wall, sample)
+        probe = tuple(wall.n + np.flatnonzero(np.isclose(sample.x[:, 1], 0.5 * D)))
+        if lateral:  # (x, y) -> (y, x): the same block, pushed along x
+            parts.x = parts.x[:, ::-1].copy()
+        value = 1.0 if mode == "velocity" else 10.0
+        drive = PistonDrive(values=np.full((n_across, 2), value), mode=mode, probe=probe, lateral=lateral)
+        sim = Simulation(parts, [mat], drive, SolverOptions(skip_at_rest=False))
+        for _ in range(40):
+            sim.step()
+        f = sim.fields()
+        runs[lateral] = {k: np.asarray(v) for k, v in f.items()}
+    a, b = runs[False], runs[True]
+    # the turned run's particle nearest each particle (the stored orders differ)
+    match = np.argmin(np.hypot(*(b["x"][None, :, ::-1] - a["x"][:, None, :]).transpose(2, 0, 1)), axis=1)
+    assert len(set(match)) == len(match)
+    b = {k: v[match] for k, v in b.items()}
+    assert np.allclose(b["x"][:, ::-1], a["x"], rtol=0, atol=1e-9 * D)
+    assert np.allclose(b["U"][:, ::-1], a["U"], rtol=0, atol=1e-9 * value)
+    assert np.max(np.abs(a["U"][:, 1])) > 0.1  # the wave has run into the block
+    for key in ("rho", "P", "e"):
+        assert np.allclose(b[key], a[key], rtol=1e-9, atol=1e-12), key
+    assert np.allclose(b["S"][:, [1, 0, 2]], a["S"], rtol=0, atol=1e-9 * float(np.max(np.abs(a["S"]))))
+
+
+def _lame(D: float, ramp_ns: float = 100.0, a: float = 10.0, b: float = 30.0, length: float = 100.0,
+          p_GPa: float = 0.2):
+    """Lame's thick-walled cylinder in rz: an elastic aluminium tube (bore a, outer radius b, open
+    ends, length 100 um), its bore pushed by a lateral pressure drive (three rows of piston rings
+    inside it, each row of one z a column) ramped as (1 - cos(pi t / T)) / 2 to p over T = 100 ns
+    (~4 periods of the tube's breathing mode, ~30 wall transits): the free particles' r, z,
+    sigma_rr, sigma_tt at T in the middle third of the length (the ends' release away)."""
+    mat = ALUMINIUM.with_strength(Strength(Y_GPa=1e4, G_GPa=27.6))
+    rows, nr, nz = 3, int(round((b - a) / D)), int(round(length / D))
+    sample = ParticleSet.lattice(2, [a, 0.0], [nr, nz], D, mat.rho0, mat.eos.e_ref)
+    bore = ParticleSet.lattice(2, [a - rows * D, 0.0], [rows, nz], D, mat.rho0, mat.eos.e_ref)
+    bore.drive = np.round((bore.x[:, 1] - 0.5 * D) / D).astype(np.int64)  # a column per z row
+    probe = tuple(bore.n + np.flatnonzero(np.isclose(sample.x[:, 0], a + 0.5 * D)))  # z-major: row k's face
+    t = ramp_ns / 50 * np.arange(52)
+    P = p_GPa * np.where(t < ramp_ns, 0.5 * (1 - np.cos(np.pi * t / ramp_ns)), 1.0)
+    drive = PistonDrive(values=np.tile(P, (nz, 1)), dt_ns=ramp_ns / 50, mode="pressure", probe=probe, lateral=True)
+    sim = Simulation(ParticleSet.concat(bore, sample).as_rings(), [mat], drive, SolverOptions(skip_at_rest=False),
+                     geometry="rz")
+    sim.run(ramp_ns)
+    f = sim.fields()
+    keep = (f["drive"] < 0) & (np.abs(f["x"][:, 1] - 0.5 * length) < length / 6)
+    S, P = f["S"][keep], f["P"][keep]
+    return f["x"][keep, 0], -P + S[:, 0], -P - S[:, 0] - S[:, 1]
+
+
+@pytest.mark.xfail(strict=True, raises=AssertionError,
+                   reason="at D = 1 um sigma_rr / sigma_tt read 12-13 % above Lame's (6-7 % at D = 0.5): the bore's "
+                          "traction pushes the face rings at their own radius, a bore at a + D/2; against that bore "
+                          "they lie within 1.9 / 2.3 %; the tube also creeps after the ramp (docs/rz.md)")
+def test_lames_thick_walled_cylinder(f64):
+    """Lame (Timoshenko & Goodier, Theory of Elasticity, section 33): under a bore pressure p, with
+    A = p a^2 / (b^2 - a^2), sigma_rr = A (1 - b^2 / r^2) and sigma_tt = A (1 + b^2 / r^2) across
+    the wall (open ends or plane strain alike: only sigma_zz differs); within 2 % of p, two
+    particle sizes from each face, at D = 1 um (20 rings across the wall)."""
+    a, b, p = 10.0, 30.0, 0.2
+    r, s_rr, s_tt = _lame(1.0, a=a, b=b, p_GPa=p)
+    inside = (r > a + 2.0) & (r < b - 2.0)
+    A = p * a * a / (b * b - a * a)
+    assert np.max(np.abs(s_rr[inside] - A * (1 - b * b / r[inside] ** 2))) < 0.02 * p
+    assert np.max(np.abs(s_tt[inside] - A * (1 + b * b / r[inside] ** 2))) < 0.02 * p

@@ -65,17 +65,18 @@ class SolverOptions:
         check_choice("piston_contact", self.piston_contact, sph.PISTON_CONTACTS)
 
     def kernel_switches(self, dim: int, materials: list[Material], drive_mode: str, periodic: bool, mirror: bool,
-                        geometry: str = "planar"):
+                        geometry: str = "planar", lateral_drive: bool = False):
         """The kernels' compile-time choices for these options and a scene's dimension, materials,
-        drive, boundaries and geometry (tishock.kernels.sph.KernelSwitches; contact groups, open
-        interfaces, are values)."""
+        drive (its mode, and whether it pushes along x: PistonDrive.lateral), boundaries and
+        geometry (tishock.kernels.sph.KernelSwitches; contact groups, open interfaces, are
+        values)."""
         return sph.KernelSwitches(dim=dim, eos_kinds=tuple(sorted({m.eos.kind for m in materials})),
                                   strength=any(m.has_strength for m in materials), continuity=self.continuity,
                                   drive_mode=drive_mode, artificial_stress=self.artificial_stress > 0,
                                   spall=any(m.spall_GPa is not None for m in materials),
                                   reconstruction=self.reconstruction, piston_contact=self.piston_contact,
                                   periodic=periodic, mirror=mirror, geometry=geometry,
-                                  shock_impedance=self.shock_impedance)
+                                  shock_impedance=self.shock_impedance, drive_axis=0 if lateral_drive else dim - 1)
 
 
 @dataclass(frozen=True)
@@ -87,6 +88,10 @@ class PistonDrive:
     ``probe`` names, per column, the particle (index in the scene's ParticleSet) at that face.
     A pressure drive needs it, and so does a 2D velocity drive with ``piston_contact`` "slip"
     (the column moves across the axis with it).
+
+    ``lateral`` (2D): the piston pushes along x instead of the shock axis, its columns rows of
+    one y each; in rz that is a radial face, the bore of a thick-walled cylinder under internal
+    pressure (Lame's problem, tests/test_rz.py).
     """
 
     values: np.ndarray  # (n_columns, n_times)
@@ -94,6 +99,7 @@ class PistonDrive:
     dt_ns: float = 1.0
     mode: str = "velocity"
     probe: tuple | None = None
+    lateral: bool = False
 
     @staticmethod
     def constant(v_kms: float, n_columns: int = 1) -> "PistonDrive":
@@ -201,6 +207,9 @@ class Simulation:
         self.n_drive = int(np.sum(p.drive >= 0))
         self.drive = drive or PistonDrive.constant(0.0)
         probe = _probe_particles(p, order, self.drive)
+        if self.drive.lateral and self.dim != 2:
+            raise ValueError(f"PistonDrive.lateral=True is not allowed in {self.dim}D: a piston pushing along x "
+                             "needs a 2D scene (planar or rz)")
         if (options.piston_contact == "slip" and self.dim == 2 and self.n_drive and self.drive.mode == "velocity"
                 and self.drive.probe is None):
             raise ValueError("piston_contact='slip' needs PistonDrive.probe: per column, the sample particle at the "
@@ -240,7 +249,7 @@ class Simulation:
         neighbour grid laid over the particles."""
         drive, options = self.drive, self.options
         switches = options.kernel_switches(self.dim, self.materials, drive.mode, self.periodic_x is not None,
-                                           self.mirror_x is not None, self.geometry)
+                                           self.mirror_x is not None, self.geometry, drive.lateral)
         eos_params = _pad_rows([m.eos.params() for m in self.materials])
         str_params = np.array([m.strength.params() if m.has_strength else (0.0,) * Strength.N_PARAMS
                                for m in self.materials])
