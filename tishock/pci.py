@@ -282,7 +282,9 @@ def _axis_grid(lo_um: float, hi_um: float, d_um: float, pad: int) -> np.ndarray:
 def projected_density(sample: Sample, x_um, y_um, optics: Optics) -> np.ndarray:
     """P (g/cm^2) on the grid (y, x): the SPH field on the grid points inside the sample's interior
     (outside it, the value at the nearest interior point: the sample goes on beyond the
-    simulated one, and its faces are not imaged), projected along the beam."""
+    simulated one, and its faces are not imaged), projected along the beam. Grid rows at the
+    interior's start that no particle reaches (a gap between the piston and the face) count as
+    outside it; a void further in is refused by a ValueError that says where."""
     x0, x1, y0, y1 = sample.interior_um()
     if optics.geometry == "axisymmetric":  # the field over the whole radius, for the Abel sum
         r_max = min(x1 - sample.axis_x_um, sample.axis_x_um - x0)
@@ -291,6 +293,14 @@ def projected_density(sample: Sample, x_um, y_um, optics: Optics) -> np.ndarray:
         xs = x_um[(x_um >= x0) & (x_um <= x1)]
     ys = y_um[(y_um >= y0) & (y_um <= y1)]
     rho = grid_density(sample.x_um, sample.y_um, sample.rho_g_cc, sample.mass_gcc_um2, sample.h_factor, xs, ys)
+    # rows at the window's start that no particle reaches lie in a gap opened between the piston
+    # and the sample's face (the face leaves the piston as the drive falls): outside the sample
+    start = int(np.argmax(~np.isnan(rho).any(axis=1)))
+    ys, rho = ys[start:], rho[start:]
+    if np.isnan(rho).any():
+        rows = ys[np.isnan(rho).any(axis=1)]
+        raise ValueError(f"the sample has a void (no particle within a kernel support) at y = {rows.min():.2f}-"
+                         f"{rows.max():.2f} um inside the window: a window that leaves it out images the rest")
     y_pad = (int(np.searchsorted(y_um, ys[0])), len(y_um) - int(np.searchsorted(y_um, ys[0])) - len(ys))
     if optics.geometry == "axisymmetric":
         P = project_axisymmetric(rho, xs - sample.axis_x_um, x_um - sample.axis_x_um, sample.rho0_g_cc,

@@ -246,7 +246,11 @@ def main(argv=None) -> int:
     report, rows = [], []
     plane = io.mirror_plane_x_um(run)
     for t_ns, frame, sample, window in jobs:
-        image = pci.synthetic_image(sample, window, optics)
+        try:
+            image = pci.synthetic_image(sample, window, optics)
+        except ValueError as err:  # a void in the sample
+            print(f"tishock pci: error: t = {t_ns:g} ns: {err} (--window)", file=sys.stderr)
+            return 2
         I = pci.lineout(image.relative, image.x_um, sample.axis_x_um, args.band_um)
         found = pci.find_fronts(image.y_um, I, fresnel, detector_fwhm_um=optics.detector_fwhm_um, rule=args.front_rule,
                                 beta_over_delta=beta / delta)
