@@ -5,6 +5,7 @@ against the propagation; the ray-crossing number; and the frames' mass field, wh
 gridding uses (docs/pci.md)."""
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -219,3 +220,33 @@ def test_a_frame_with_a_bad_mass_is_refused(tmp_path):
     data["mass"][3] = 0.0
     with pytest.raises(ValueError, match="mass field has 1 values that are not > 0"):
         pci.sample_from_frame(points, data, 0.5, 3.5, 1.2, 10.0, False)
+
+
+PAPER_LINEOUTS = Path(__file__).parent / "data" / "pci_paper_lineouts.npz"
+TOO_CLOSE = pytest.mark.xfail(strict=True, raises=AssertionError,
+                              reason="5 ns: the elastic and plastic fronts 4.3-4.7 um apart, inside one fringe "
+                                     "(sqrt(2 lambda z) = 6.2 um) of each other; their chirps overlap and the "
+                                     "displacement rule's peaks are caustics (docs/pci.md)")
+
+
+@pytest.mark.parametrize("key", [
+    pytest.param("rz7e12_5ns", marks=TOO_CLOSE), "rz7e12_8ns", "rz7e12_10ns", "rz7e12_12ns",
+    pytest.param("planar5.9e12_5ns", marks=TOO_CLOSE), "planar5.9e12_8ns", "planar5.9e12_10ns", "planar5.9e12_12ns",
+])
+def test_the_labels_follow_the_fronts_at_the_papers_resolution(key):
+    """Lineouts of `tishock pci` (axisymmetric, 7 keV, 110 mm) on the paper-resolution runs
+    (D = 0.25 um; the round spot at 7e12 W/cm^2 and the planar slab at 5.9e12), kept in
+    tests/data with the particle data's fronts (docs/pci.md says how they were made): the
+    first front the rule lists is the elastic one and the second the plastic one, each within
+    4 D = 1 um of the particle data's (measured: the elastic front by its fringes -0.33 um at
+    every time, the plastic by its displacement peak -0.86 / -0.80 um at 8 ns, +0.56 / +0.64 at
+    10). Before the fringe rule the round spot's first two were the elastic front's fringes,
+    9.5 and 17.6 um ahead at 8 ns, 9.5 and 23.8 at 10."""
+    with np.load(PAPER_LINEOUTS) as data:
+        I = data[f"{key}_I"].astype(np.float64)
+        y0, dy, sqrt_lz, elastic, plastic, _ = data[f"{key}_meta"]
+    y = y0 + dy * np.arange(len(I))
+    fronts = pci.find_fronts(y, I, sqrt_lz)
+    assert abs(fronts[0]["y_um"] - elastic) < 1.0, (fronts[:3], elastic, plastic)
+    if math.isfinite(plastic):  # the plastic front has vanished by 12 ns
+        assert abs(fronts[1]["y_um"] - plastic) < 1.0, (fronts[:3], elastic, plastic)
