@@ -781,9 +781,10 @@ def fit_chirp(y_max_um, lambda_z_um2: float) -> tuple[float, float, float]:
 
     the fringes of the light an edge at y_e scatters, beating with the direct beam (Fresnel
     kernel phase pi s^2 / (lambda z); Born & Wolf, Principles of Optics, section 8.7: an opaque
-    edge's maxima at v = s sqrt(2 / (lambda z)) = 1.22, 2.34, 3.08, i.e. n0 = 0.19 ... 0.18). The
-    law is linear in 2 y_e and C = 2 lambda z n0 - y_e^2: y_n^2 - 2 lambda z n = 2 y_e y_n - C',
-    solved by least squares; misfit inf where C gives no real root."""
+    edge's maxima at v = s sqrt(2 / (lambda z)) = 1.22, 2.34, 3.08 give v^2 / 4 - n = 0.37 each,
+    n0 = 0.37). The law is linear in 2 y_e and b = 2 lambda z n0 - y_e^2:
+    y_n^2 - 2 lambda z n = 2 y_e y_n + b, solved by least squares; the misfit is inf where n0 < 0
+    (no real root)."""
     y = np.asarray(y_max_um, float)
     n = np.arange(len(y), dtype=float)
     (a, b), *_ = np.linalg.lstsq(np.c_[y, np.ones_like(y)], y ** 2 - 2.0 * lambda_z_um2 * n, rcond=None)
@@ -858,7 +859,8 @@ def front_rule_text(rule: str) -> str:
     """The words a fronts file gives for find_fronts's rule."""
     ramp = "then finite-width fronts by their fitted forward model (rule ramp), " if rule == "ramp" else ""
     return (f"pci.find_fronts: sharp fronts by their Fresnel pattern (rule edge), {ramp}others at the source of the "
-            "light's displacement peaks (rule displacement) (docs/pci.md)")
+            "light's displacement peaks (rule displacement), but where the fringes ahead of a front follow one edge's "
+            "chirp: there the front at that edge (rule fringes) (docs/pci.md)")
 
 
 def find_fronts(y_um, I, sqrt_lambda_z_um: float, min_prominence_um: float = MIN_PROMINENCE_UM,
