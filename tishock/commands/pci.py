@@ -258,7 +258,8 @@ def main(argv=None) -> int:
                                                                    args.band_um), fresnel ** 2)
         if crossing > 1.0:
             print(f"tishock pci: warning: t = {t_ns:g} ns: rays cross (ray-crossing number {crossing:.1f} > 1; "
-                  f"{optics.geometry} geometry): the displacement rule's fronts may be off by several um "
+                  f"{optics.geometry} geometry): fronts found by the displacement rule may be off by several um "
+                  "(those found by their fringes are not) "
                   + ("" if args.front_rule == "ramp" else "; --front-rule ramp fits the fronts' forward model ")
                   + "(docs/pci.md, the front rule's limits)", file=sys.stderr)
         particles = _particle_fronts(run, t_ns)
