@@ -116,12 +116,12 @@ def test_the_fringe_rule_places_a_diffracting_front_at_its_edge(dphi, width_um):
 
 def test_the_chirp_law_gives_back_its_edge_and_order():
     """fit_chirp on maxima placed exactly on (y_n - y_e)^2 = 2 lambda z (n + n0) returns y_e and
-    n0 with no misfit; fringe_chirps finds that run in a lineout that peaks there (and only
+    n0 with no misfit (to 1e-6 um: a least-squares solve); fringe_chirps finds that run in a lineout that peaks there (and only
     there), and a periodic ripple of the same mean spacing is no chirp."""
     lz = SQRT_LZ ** 2
     y_max = 40.0 + np.sqrt(2 * lz * (np.arange(8) + 0.37))
     y_e, n0, misfit = pci.fit_chirp(y_max, lz)
-    assert y_e == pytest.approx(40.0, abs=1e-9) and n0 == pytest.approx(0.37, abs=1e-9) and misfit < 1e-9
+    assert y_e == pytest.approx(40.0, abs=1e-6) and n0 == pytest.approx(0.37, abs=1e-6) and misfit < 1e-6
     y = np.arange(0.0, 80.0, DY_UM)
     bumps = sum(np.exp(-0.5 * ((y - m) / 0.15) ** 2) for m in y_max)
     (run,) = pci.fringe_chirps(y, 1.0 + bumps, lz)

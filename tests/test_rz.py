@@ -278,7 +278,8 @@ def test_a_lateral_drive_is_the_shock_axis_drive_turned(f64, mode):
     """PistonDrive.lateral pushes along x: a planar block of aluminium with strength driven along
     x (its columns rows of one y) against the same block turned by 90 degrees and driven along y,
     by a velocity (1 km/s) or a pressure (10 GPa) drive, stick face, free sides: after 40 steps
-    every particle's state is the turned one's to round-off (the pair sums run in another order)."""
+    every particle's state is the turned one's to round-off (the pair sums run in another order;
+    measured: x, U and S within 5e-15, P within 4e-13 of itself; the test allows 1e-9)."""
     mat = ALUMINIUM.with_strength(Strength(Y_GPa=0.3, G_GPa=27.6))
     D, n_along, n_across, rows = 1.0, 24, 10, 3
     runs = {}
@@ -335,7 +336,7 @@ def _lame(D: float, ramp_ns: float = 100.0, a: float = 10.0, b: float = 30.0, le
 
 
 @pytest.mark.xfail(strict=True, raises=AssertionError,
-                   reason="at D = 1 um sigma_rr / sigma_tt read 12-13 % above Lame's (6-7 % at D = 0.5): the bore's "
+                   reason="at D = 1 um sigma_tt reads 11-14 % above Lame's (5-8 % at D = 0.5): the bore's "
                           "traction pushes the face rings at their own radius, a bore at a + D/2; against that bore "
                           "they lie within 1.9 / 2.3 %; the tube also creeps after the ramp (docs/rz.md)")
 def test_lames_thick_walled_cylinder(f64):

@@ -462,6 +462,21 @@ def test_a_pressure_drive_delivers_the_impulse_of_its_pressure(f64, geometry):
     assert books["piston_impulse"][-1] == pytest.approx(P0 * (t - 0.5 * ramp) * area, rel=0.01)
 
 
+@pytest.mark.parametrize("geometry", ["1d", "planar"])
+def test_a_pressure_drives_books_hold_the_layers_momentum(f64, geometry):
+    """The same drive as above, at D = 1: whatever impulse the piston gives, the books hold it.
+    The layer's momentum along the axis equals the booked piston impulse to round-off (measured
+    9e-15 in 1D). Across the axis the half slab's symmetry plane takes momentum, so only the
+    axis component is compared."""
+    sim = hydro_target([dict(name="a", material="polystyrene", thickness_um=30)], drive="pressure",
+                       drive_t_ns=(0.0, 1.0), drive_values=(0.0, 20.0), D_um=1.0, t_end_ns=2.0,
+                       geometry=geometry, width_um=100.0 if geometry == "planar" else None, **target.LASER_OPTIONS)
+    sim.run(2.0)
+    books = sim.energy_books()
+    assert books["piston_impulse"][-1] > 0
+    assert books["momentum"][-1] == pytest.approx(books["piston_impulse"][-1], rel=1e-9)
+
+
 @pytest.mark.parametrize("change, message", [
     (dict(drive="laser"), "laser=None is not allowed; it must be a [scene.laser] table with drive 'laser'"),
     (dict(laser=dict(intensity_W_cm2=1e12)), "with drive 'laser', and only then"),
